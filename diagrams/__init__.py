@@ -1,0 +1,1 @@
+"""Builders, scenarios and the command line (python -m diagrams)."""

@@ -1,0 +1,195 @@
+"""Planar 4-DOF arm under multi-priority control (seed 001), as a Drake diagram.
+
+    TaskTrajectories ──► MultiPriorityResolver ──► MultiPriorityController ──► MultibodyPlant
+                              ▲ plant state               ▲ plant state             │
+                              └───────────────────────────┴─────────────────────────┘
+"""
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
+                                  require_nonnegative, require_positive)
+from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
+from systems.multipriority_resolver import RESOLVER_METHODS, MultiPriorityResolver
+from systems.planar_arm import (PAPER_ARM, URDF_PATH, PlanarRegressor, PlanarTaskKinematics,
+                                lumped_parameters, parameter_names)
+from systems.task_trajectories import TaskReferences, TaskTrajectories
+
+PAPER_GAMMA = [0.1, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.1, 0.2, 0.2, 0.1, 0.2, 0.2, 0.1, 30, 30, 20, 10]
+
+
+@dc.dataclass
+class PlanarTask:
+    """One task of the priority list, with its desired motion."""
+
+    # end_effector_position (2-D), link_angle (absolute angle of link `index`)
+    # or joint_angle (angle of joint `index`); index is 1-based.
+    kind: str = "end_effector_position"
+    index: int = 0
+    # Λ_i, diagonal of the task's feedback gain (1/s), one entry per task row.
+    gain: list[float] = dc.field(default_factory=lambda: [5.0, 5.0])
+    # λ_i of the damped pseudo-inverse J̃ᵀ(J̃J̃ᵀ + λ²I)⁻¹ (0: exact pseudo-inverse).
+    damping: float = 0.0
+    # Time from which λ_i applies (s).
+    damping_start_time: float = 0.0
+    # Desired motion: a circle c + ρ[sin ωt, cos ωt] for a position task, a ramp
+    # c + ωt for an angle task. c (m or rad), one entry per task row:
+    reference_offset: list[float] = dc.field(default_factory=lambda: [0.2, 0.15])
+    # ρ (m), circles only.
+    reference_radius: float = 0.0
+    # ω (rad/s).
+    reference_rate: float = 0.0
+
+    @property
+    def dim(self):
+        return 2 if self.kind == "end_effector_position" else 1
+
+
+@dc.dataclass
+class PlanarScenario:
+    """A planar-arm run: the paper's Sec. V set-up, each field overridable."""
+
+    # Scenario family; selects this schema.
+    kind: str = "planar"
+    # One line for the report.
+    description: str = ""
+    # Simulated time (s).
+    duration: float = 8.0
+    # Control period h (s): the resolver and controller are sampled at 1/h.
+    control_period: float = 0.001
+    # Period of the signal loggers (s).
+    log_period: float = 0.01
+    # Initial joint angles (rad) and speeds (rad/s).
+    q0: list[float] = dc.field(default_factory=lambda: [0.8727, 1.7, -1.6, 0.85])
+    v0: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
+    # Tasks, highest priority first; the first is the main task x_1.
+    tasks: list[PlanarTask] = dc.field(default_factory=list)
+    # Resolver: "recursive" (Siciliano–Slotine, Eq. 10) or "chiaverini" (Eq. 14).
+    resolver: str = "recursive"
+    # Controller: "nonlinear" (Theorem 1, â fixed) or "adaptive" (Theorem 2).
+    controller: str = "adaptive"
+    # â(0) = initial_estimate_scale · a (1: exact model, paper's uncertain runs 0.5).
+    initial_estimate_scale: float = 1.0
+    # K, diagonal of the velocity gain (N m s).
+    K: list[float] = dc.field(default_factory=lambda: [8.0, 8.0, 8.0, 8.0])
+    # k1, main-task position gain (N/m); the paper prints none.
+    k1: float = 1.0
+    # Γ, diagonal of the adaptation gain (Eq. 37), paper parameter order.
+    Gamma: list[float] = dc.field(default_factory=lambda: list(PAPER_GAMMA))
+    # A run whose joint speed exceeds this (rad/s), or turns non-finite, is
+    # stopped and reported as diverged.
+    max_joint_speed: float = 50.0
+    # Integrator and accuracy of the continuous plant.
+    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
+
+    def validate(self):
+        n = PAPER_ARM.num_links
+        require_positive("duration", self.duration)
+        require_positive("control_period", self.control_period)
+        require_positive("log_period", self.log_period)
+        require_length("q0", self.q0, n)
+        require_length("v0", self.v0, n)
+        if not self.tasks:
+            raise ScenarioError("field 'tasks' is empty")
+        for i, task in enumerate(self.tasks):
+            name = f"tasks[{i}]"
+            require_choice(f"{name}.kind", task.kind, PlanarTaskKinematics.KINDS)
+            if task.kind != "end_effector_position" and not 1 <= task.index <= n:
+                raise ScenarioError(f"field '{name}.index' must be in 1..{n}, got {task.index}")
+            require_length(f"{name}.gain", task.gain, task.dim)
+            require_positive(f"{name}.gain", task.gain)
+            require_nonnegative(f"{name}.damping", task.damping)
+            require_length(f"{name}.reference_offset", task.reference_offset, task.dim)
+        if self.tasks[0].damping != 0.0:
+            raise ScenarioError("field 'tasks[0].damping' must be 0: the main task is "
+                                "executed exactly (J_1 q̇_r = ẋ_1c, Theorem 2)")
+        require_choice("resolver", self.resolver, RESOLVER_METHODS)
+        require_choice("controller", self.controller, CONTROLLER_MODES)
+        require_positive("initial_estimate_scale", self.initial_estimate_scale)
+        require_length("K", self.K, n)
+        require_positive("K", self.K)
+        require_positive("k1", self.k1)
+        require_length("Gamma", self.Gamma, 5 * n - 2)
+        require_positive("Gamma", self.Gamma)
+        require_positive("max_joint_speed", self.max_joint_speed)
+        require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
+        require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
+
+
+@dc.dataclass
+class PlanarDiagram:
+    """The built diagram and the handles a run needs."""
+
+    diagram: object
+    plant: object
+    loggers: dict  # results key → VectorLogSink
+    initial_state: np.ndarray
+    info: dict  # data for the results file (true parameters, lengths, names)
+
+
+def BuildPlanarDiagram(scenario):
+    """Wires trajectories, resolver, controller and the 4-DOF plant."""
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
+    plant.set_name("planar_4dof")
+    Parser(plant).AddModels(str(URDF_PATH))
+    plant.Finalize()
+    n = plant.num_velocities()
+
+    tasks = scenario.tasks
+    dims = [t.dim for t in tasks]
+    kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in tasks], PAPER_ARM.lengths)
+    references = TaskReferences(dims, [t.reference_offset for t in tasks],
+                                [t.reference_radius for t in tasks],
+                                [t.reference_rate for t in tasks])
+    trajectories = builder.AddNamedSystem("task_trajectories", TaskTrajectories(references))
+    resolver = builder.AddNamedSystem("multipriority_resolver", MultiPriorityResolver(
+        kinematics, dims, [t.gain for t in tasks], n,
+        damping=[t.damping for t in tasks],
+        damping_start_times=[t.damping_start_time for t in tasks],
+        method=scenario.resolver))
+    a_true = lumped_parameters(PAPER_ARM)
+    controller = builder.AddNamedSystem(f"{scenario.controller}_controller", MultiPriorityController(
+        PlanarRegressor(PAPER_ARM.lengths), a_true, scenario.initial_estimate_scale * a_true,
+        scenario.K, scenario.k1, scenario.Gamma, dims[0], scenario.control_period,
+        mode=scenario.controller))
+
+    state = plant.get_state_output_port()
+    for name in ("x_d", "xdot_d", "xddot_d"):
+        builder.Connect(trajectories.GetOutputPort(name), resolver.GetInputPort(name))
+    builder.Connect(state, resolver.GetInputPort("plant_state"))
+    builder.Connect(state, controller.GetInputPort("plant_state"))
+    for name in ("qdot_r", "qddot_r", "main_task_error", "main_task_jacobian"):
+        builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
+
+    period = scenario.log_period
+    loggers = {
+        "state": LogVectorOutput(state, builder, period),
+        "tau": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
+        "task_error": LogVectorOutput(resolver.GetOutputPort("task_error"), builder, period),
+        "x_d": LogVectorOutput(trajectories.GetOutputPort("x_d"), builder, period),
+        "qdot_r": LogVectorOutput(resolver.GetOutputPort("qdot_r"), builder, period),
+        "lyapunov": LogVectorOutput(controller.GetOutputPort("lyapunov"), builder, period),
+    }
+    if scenario.controller == "adaptive":
+        loggers["a_hat"] = LogVectorOutput(controller.GetOutputPort("a_hat"), builder, period)
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name("planar_multipriority")
+    info = {
+        "a_true": a_true,
+        "parameter_names": parameter_names(n),
+        "link_lengths": list(PAPER_ARM.lengths),
+    }
+    return PlanarDiagram(diagram, plant, loggers,
+                         np.concatenate([scenario.q0, scenario.v0]), info)
+

@@ -1,0 +1,137 @@
+"""Nonlinear and adaptive multi-priority controllers (seed 001, Theorems 1, 2).
+
+    s   = q̇ − q̇_r                                  (filtered error, Eq. 15)
+    τ   = Y(q, q̇, q̇_r, q̈_r) â − K s − k1 J_1ᵀ x̃_1   (Eq. 21)
+    â̇   = −Γ Yᵀ s                                   (adaptive mode, Eq. 23)
+    V   = ½ k1 x̃_1ᵀ x̃_1 + ½ sᵀ M s + ½ ãᵀ Γ⁻¹ ã,    ã = â − a
+
+The controller is discrete at the control period h: at each update it holds τ
+(zero-order hold) and advances â by explicit Euler, â ← â − h Γ Yᵀ s. V is a
+monitor, computed with the true parameters a (the ã term only in adaptive
+mode); Theorem 2 gives V̇ = −k1 x̃_1ᵀ Λ_1 x̃_1 − sᵀ (K + F) s ≤ 0.
+"""
+
+import numpy as np
+from numba import njit
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+CONTROLLER_MODES = ("nonlinear", "adaptive")
+
+
+@njit(cache=True)
+def multipriority_control_step(Y, a_hat, s, Ms, e1, J1, K, k1, a_true, Gamma, h, adaptive,
+                               tau, a_next):
+    """One control step of Theorem 1 / 2.
+
+    Writes τ = Y â − K s − k1 J_1ᵀ x̃_1 into tau and, in adaptive mode, the
+    explicit-Euler estimate â − h Γ Yᵀ s into a_next (else â). Returns V, with
+    Ms = M(q) s and the ½ ãᵀΓ⁻¹ã term only in adaptive mode.
+
+    Args:
+        Y: regressor (n, p); a_hat, a_true, Gamma: (p,); s, Ms, K: (n,);
+        e1: x̃_1 (m1,); J1: (m1, n); k1, h: scalars.
+    """
+    n, p = Y.shape
+    V = 0.0
+    for a in range(e1.shape[0]):
+        V += 0.5 * k1 * e1[a] * e1[a]
+    for i in range(n):
+        t = -K[i] * s[i]
+        for j in range(p):
+            t += Y[i, j] * a_hat[j]
+        for a in range(e1.shape[0]):
+            t -= k1 * J1[a, i] * e1[a]
+        tau[i] = t
+        V += 0.5 * s[i] * Ms[i]
+    for j in range(p):
+        a_next[j] = a_hat[j]
+        if adaptive:
+            a_tilde = a_hat[j] - a_true[j]
+            V += 0.5 * a_tilde * a_tilde / Gamma[j]
+            g = 0.0
+            for i in range(n):
+                g += Y[i, j] * s[i]
+            a_next[j] -= h * Gamma[j] * g
+    return V
+
+
+class MultiPriorityController(LeafSystem):
+    """Theorem 1 (mode "nonlinear", â fixed) or Theorem 2 (mode "adaptive").
+
+    Args:
+        regressor: callable Y(q, q̇, q̇_r, q̈_r) → (n, p), with methods
+            mass_matrix_metric(a) and mass_times(q, w, metric) = M(q) w
+            (see systems.planar_arm.PlanarRegressor).
+        a_true: the plant's parameters a (p,), used only for the monitor V.
+        a_hat0: initial (or fixed) estimate â(0) (p,).
+        K: diagonal of the velocity gain (n,), N m s.
+        k1: main-task position gain (N/m).
+        Gamma: diagonal of the adaptation gain Γ (p,).
+        main_task_dim: m_1.
+        control_period: h (s).
+
+    .. pydrake_system::
+
+        name: MultiPriorityController
+        input_ports:
+        - plant_state
+        - qdot_r
+        - qddot_r
+        - main_task_error
+        - main_task_jacobian
+        output_ports:
+        - actuation
+        - a_hat
+        - lyapunov
+    """
+
+    def __init__(self, regressor, a_true, a_hat0, K, k1, Gamma, main_task_dim,
+                 control_period, mode="adaptive"):
+        super().__init__()
+        if mode not in CONTROLLER_MODES:
+            raise ValueError(f"controller mode {mode!r} is not one of {CONTROLLER_MODES}")
+        n = len(K)
+        self._n = n
+        self._m1 = main_task_dim
+        self._Y = regressor
+        self._a = np.asarray(a_true, float)
+        self._G_true = regressor.mass_matrix_metric(self._a)
+        self._K = np.asarray(K, float)
+        self._k1 = float(k1)
+        self._Gamma = np.asarray(Gamma, float)
+        self._adaptive = mode == "adaptive"
+        self._h = control_period
+
+        self._state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self._qdr_port = self.DeclareVectorInputPort("qdot_r", n)
+        self._qddr_port = self.DeclareVectorInputPort("qddot_r", n)
+        self._e1_port = self.DeclareVectorInputPort("main_task_error", main_task_dim)
+        self._J1_port = self.DeclareVectorInputPort("main_task_jacobian", main_task_dim * n)
+
+        self._tau_index = self.DeclareDiscreteState(n)
+        self._a_index = self.DeclareDiscreteState(BasicVector(np.asarray(a_hat0, float)))
+        self._V_index = self.DeclareDiscreteState(1)
+        # Updates at t = 0 (initialization), h, 2h, …: each sample exactly once.
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, control_period, self._update)
+        self.DeclareStateOutputPort("actuation", self._tau_index)
+        self.DeclareStateOutputPort("a_hat", self._a_index)
+        self.DeclareStateOutputPort("lyapunov", self._V_index)
+
+    def _update(self, context, discrete_state):
+        n = self._n
+        x = self._state_port.Eval(context)
+        q, qd = x[:n], x[n:]
+        qd_r = self._qdr_port.Eval(context)
+        s = qd - qd_r
+        Y = self._Y(q, qd, qd_r, self._qddr_port.Eval(context))
+        a_hat = context.get_discrete_state(self._a_index).value()
+        tau = np.empty(n)
+        a_next = np.empty_like(a_hat)
+        V = multipriority_control_step(
+            Y, a_hat, s, self._Y.mass_times(q, s, self._G_true), self._e1_port.Eval(context),
+            self._J1_port.Eval(context).reshape(self._m1, n), self._K, self._k1, self._a,
+            self._Gamma, self._h, self._adaptive, tau, a_next)
+        discrete_state.set_value(self._tau_index, tau)
+        discrete_state.set_value(self._a_index, a_next)
+        discrete_state.set_value(self._V_index, np.array([V]))

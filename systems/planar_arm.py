@@ -1,0 +1,247 @@
+"""The 4-DOF planar arm of seed 001 (Eq. 34): data, kinematics and regressor.
+
+Plain functions (numpy, and numba for the per-step kernels), no Drake. Joint angles are relative; the absolute angle
+of link i is θ_i = q_1 + … + q_i. Kinematic functions take q of shape (..., n)
+and broadcast over leading (batch) dimensions, so a resolver can evaluate
+several configurations with one call.
+
+The regressor is written for any number n of links:
+
+    Y(q, q̇, q̇_r, q̈_r) a = M(q) q̈_r + C(q, q̇) q̇_r + F q̇_r,
+
+with C the Christoffel matrix. In absolute angles the kinetic energy is
+½ θ̇ᵀ D(θ) θ̇ with D_kl = G_kl cos(θ_k − θ_l), G linear in the lumped
+parameters a; its Christoffel matrix is C_θ,kl = G_kl sin(θ_k − θ_l) θ̇_l, and
+θ = T q (T lower-triangular ones) gives M = Tᵀ D T, C = Tᵀ C_θ T.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "planar_4dof.urdf"
+
+
+@dataclass(frozen=True)
+class PlanarArmParameters:
+    """Link data, SI units: lengths l_i (m), masses m_i (kg), inertias I_i about
+    the centre of mass (kg m²), viscous friction c_i (N m s); centres of mass
+    at r_i = l_i / 2."""
+
+    lengths: tuple = (0.5, 0.4, 0.35, 0.2)
+    masses: tuple = (1.4, 1.3, 1.2, 1.1)
+    inertias: tuple = (0.5, 0.45, 0.4, 0.3)
+    friction: tuple = (1.7, 1.6, 1.5, 1.4)
+
+    @property
+    def num_links(self):
+        return len(self.lengths)
+
+    @property
+    def com_distances(self):
+        return tuple(0.5 * l for l in self.lengths)
+
+
+PAPER_ARM = PlanarArmParameters()
+
+
+def parameter_names(n=4):
+    """Names of the 5n − 2 lumped parameters, in the paper's order."""
+    names = ["m1 r1^2"] + [f"I{i}" for i in range(1, n + 1)]
+    for i in range(2, n + 1):
+        names += [f"m{i}", f"m{i} r{i}", f"m{i} r{i}^2"]
+    return names + [f"c{i}" for i in range(1, n + 1)]
+
+
+def lumped_parameters(arm=PAPER_ARM):
+    """The paper's parameter vector a (Eq. 36), shape (5n − 2,)."""
+    m, r, inertia = arm.masses, arm.com_distances, arm.inertias
+    a = [m[0] * r[0] ** 2, *inertia]
+    for i in range(1, arm.num_links):
+        a += [m[i], m[i] * r[i], m[i] * r[i] ** 2]
+    return np.array(a + list(arm.friction))
+
+
+def end_effector_position(q, lengths):
+    """Tip position [x, y] (m) for joint angles q (..., n)."""
+    theta = np.cumsum(q, axis=-1)
+    return np.stack([np.cos(theta) @ lengths, np.sin(theta) @ lengths], axis=-1)
+
+
+@njit(cache=True)
+def planar_task_kinematics(q, lengths, J_const, position_rows, x, J):
+    """Stacked task values and Jacobians for a batch of configurations.
+
+    Args:
+        q: joint angles (B, n).
+        lengths: l_i (n,).
+        J_const: (Σm, n) constant Jacobian rows of the angle tasks (x = J_const q);
+            zero rows where a position task goes.
+        position_rows: first row of each end-effector position task.
+        x, J: outputs (B, Σm) and (B, Σm, n).
+    """
+    B, n = q.shape
+    for b in range(B):
+        for r in range(J_const.shape[0]):
+            s = 0.0
+            for j in range(n):
+                J[b, r, j] = J_const[r, j]
+                s += J_const[r, j] * q[b, j]
+            x[b, r] = s
+        if position_rows.shape[0] == 0:
+            continue
+        theta = 0.0
+        px = np.empty(n)  # l_i cos θ_i
+        py = np.empty(n)  # l_i sin θ_i
+        for j in range(n):
+            theta += q[b, j]
+            px[j] = lengths[j] * np.cos(theta)
+            py[j] = lengths[j] * np.sin(theta)
+        for r in position_rows:
+            # ∂x/∂q_j = −Σ_{i≥j} l_i sin θ_i, ∂y/∂q_j = Σ_{i≥j} l_i cos θ_i
+            sx = 0.0
+            sy = 0.0
+            for j in range(n - 1, -1, -1):
+                sx += px[j]
+                sy += py[j]
+                J[b, r, j] = -sy
+                J[b, r + 1, j] = sx
+            x[b, r] = sx
+            x[b, r + 1] = sy
+
+
+class PlanarTaskKinematics:
+    """Stacked task values x and Jacobians J of a list of planar-arm tasks.
+
+    Each task is (kind, index):
+      - ("end_effector_position", _): tip position, 2 rows;
+      - ("link_angle", i): absolute angle θ_i of link i (1-based), 1 row;
+      - ("joint_angle", i): joint angle q_i (1-based), 1 row.
+    Calling it with q of shape (B, n) returns x (B, Σm) and J (B, Σm, n).
+    """
+
+    KINDS = ("end_effector_position", "link_angle", "joint_angle")
+
+    def __init__(self, tasks, lengths):
+        self.lengths = np.asarray(lengths, dtype=float)
+        n = len(self.lengths)
+        self.dims = []
+        rows, position_rows = [], []
+        for kind, index in tasks:
+            if kind == "end_effector_position":
+                position_rows.append(len(rows))
+                rows += [np.zeros(n), np.zeros(n)]
+            elif kind in ("link_angle", "joint_angle"):
+                if not 1 <= index <= n:
+                    raise ValueError(f"{kind} index {index} is not in 1..{n}")
+                row = np.zeros(n)
+                if kind == "link_angle":
+                    row[:index] = 1.0
+                else:
+                    row[index - 1] = 1.0
+                rows.append(row)
+            else:
+                raise ValueError(f"unknown task kind {kind!r}; expected one of {self.KINDS}")
+            self.dims.append(2 if kind == "end_effector_position" else 1)
+        self._J_const = np.array(rows)
+        self._position_rows = np.array(position_rows, dtype=np.int64)
+
+    def __call__(self, q):
+        B, n = q.shape
+        x = np.empty((B, len(self._J_const)))
+        J = np.empty((B, len(self._J_const), n))
+        planar_task_kinematics(q, self.lengths, self._J_const, self._position_rows, x, J)
+        return x, J
+
+
+class PlanarRegressor:
+    """Y(q, q̇, q̇_r, q̈_r) of an n-link planar arm, linear in the lumped
+    parameters a of `lumped_parameters` (paper order).
+
+    Calling it with q, q̇, q̇_r, q̈_r of shape (n,) returns Y (n, 5n − 2).
+    """
+
+    def __init__(self, lengths):
+        l = np.asarray(lengths, dtype=float)
+        n = len(l)
+        self.n = n
+        self.num_parameters = 5 * n - 2
+        # G_p: D(θ) = Σ_p a_p (G_p ∘ cos(θ_k − θ_l)) for the 4n − 2 inertial parameters.
+        G = []
+        unit = np.zeros((n, n))
+        unit[0, 0] = 1.0
+        G.append(unit)  # m1 r1²
+        for i in range(n):  # I_i
+            unit = np.zeros((n, n))
+            unit[i, i] = 1.0
+            G.append(unit)
+        for i in range(1, n):
+            mass = np.zeros((n, n))
+            mass[:i, :i] = np.outer(l[:i], l[:i])  # m_i: Σ_{k,l<i} l_k l_l
+            first = np.zeros((n, n))
+            first[:i, i] = l[:i]  # m_i r_i: 2 Σ_{k<i} l_k cos(θ_k − θ_i)
+            first[i, :i] = l[:i]
+            second = np.zeros((n, n))
+            second[i, i] = 1.0  # m_i r_i²
+            G += [mass, first, second]
+        self._G = np.array(G)  # (4n − 2, n, n)
+
+    def __call__(self, q, qd, qd_r, qdd_r):
+        Y = np.empty((self.n, self.num_parameters))
+        planar_regressor(self._G, q, qd, qd_r, qdd_r, Y)
+        return Y
+
+    def mass_matrix_metric(self, a):
+        """G(a) = Σ_p a_p G_p, so that M(q) = Tᵀ (G(a) ∘ cos(θ_k − θ_l)) T."""
+        return np.tensordot(a[: self._G.shape[0]], self._G, axes=1)
+
+    @staticmethod
+    def mass_times(q, w, metric):
+        """M(q) w, with metric = mass_matrix_metric(a)."""
+        out = np.empty_like(w)
+        planar_mass_times(metric, q, w, out)
+        return out
+
+
+@njit(cache=True)
+def planar_regressor(G, q, qd, qd_r, qdd_r, Y):
+    """Y (n, 5n − 2) into the output; G the (4n − 2, n, n) parameter metrics."""
+    n = q.shape[0]
+    P = G.shape[0]
+    theta = np.cumsum(q)
+    theta_d = np.cumsum(qd)
+    omega = np.cumsum(qd_r)  # T q̇_r
+    alpha = np.cumsum(qdd_r)  # T q̈_r
+    W = np.empty((n, n))
+    for k in range(n):
+        for l in range(n):
+            d = theta[k] - theta[l]
+            W[k, l] = np.cos(d) * alpha[l] + np.sin(d) * theta_d[l] * omega[l]
+    for p in range(P):
+        tail = 0.0  # Tᵀ z: rows summed from the tip down
+        for k in range(n - 1, -1, -1):
+            z = 0.0
+            for l in range(n):
+                z += G[p, k, l] * W[k, l]
+            tail += z
+            Y[k, p] = tail
+    for k in range(n):
+        for j in range(n):
+            Y[k, P + j] = qd_r[k] if k == j else 0.0
+
+
+@njit(cache=True)
+def planar_mass_times(metric, q, w, out):
+    """out = M(q) w = Tᵀ (metric ∘ cos(θ_k − θ_l)) T w."""
+    n = q.shape[0]
+    theta = np.cumsum(q)
+    Tw = np.cumsum(w)
+    tail = 0.0
+    for k in range(n - 1, -1, -1):
+        s = 0.0
+        for l in range(n):
+            s += metric[k, l] * np.cos(theta[k] - theta[l]) * Tw[l]
+        tail += s
+        out[k] = tail
