@@ -177,6 +177,7 @@ def BuildPlanarDiagram(scenario):
         "task_error": LogVectorOutput(resolver.GetOutputPort("task_error"), builder, period),
         "x_d": LogVectorOutput(trajectories.GetOutputPort("x_d"), builder, period),
         "qdot_r": LogVectorOutput(resolver.GetOutputPort("qdot_r"), builder, period),
+        "qddot_r": LogVectorOutput(resolver.GetOutputPort("qddot_r"), builder, period),
         "lyapunov": LogVectorOutput(controller.GetOutputPort("lyapunov"), builder, period),
     }
     if scenario.controller == "adaptive":

@@ -18,37 +18,54 @@ _CHUNK = 0.25
 _PROGRESS_AFTER = 2.0
 
 
-class DivergenceMonitor:
-    """Simulator monitor: fails the run when the plant state turns non-finite or
-    a velocity exceeds its limit, and keeps the reason."""
+class RunMonitor:
+    """Simulator monitor: fails the run when the plant state turns non-finite,
+    a velocity exceeds its limit, or one of the extra checks reports an event;
+    keeps the event (a dict with type, time and message).
 
-    def __init__(self, plant, plant_context, max_speed, speed_names):
+    A check is a callable root_context → None or a dict with at least "type"
+    and "message" (for example a wheel lift-off, with the wheel's name).
+    """
+
+    def __init__(self, plant, plant_context, max_speed, speed_names, checks=()):
         self._plant = plant
         self._state = plant_context.get_continuous_state_vector()
         self._nq = plant.num_positions()
         self._max_speed = max_speed
         self._max_speed_sq = max_speed ** 2
         self._names = speed_names
-        self.message = None
+        self._checks = tuple(checks)
+        self.event = None
 
     def __call__(self, root_context):
         x = self._state.CopyToVector()
         v = x[self._nq:]
-        if v @ v <= self._max_speed_sq:  # implies every |v_i| ≤ max; False for NaN
-            return EventStatus.DidNothing()
-        speeds = np.abs(v)
-        if np.all(np.isfinite(x)) and speeds.max() <= self._max_speed:
-            return EventStatus.DidNothing()
-        t = root_context.get_time()
+        if not v @ v <= self._max_speed_sq:  # else every |v_i| ≤ max; NaN fails
+            event = self._divergence(x)
+            if event is not None:
+                return self._fail(root_context, event)
+        for check in self._checks:
+            event = check(root_context)
+            if event is not None:
+                return self._fail(root_context, event)
+        return EventStatus.DidNothing()
+
+    def _divergence(self, x):
         if not np.all(np.isfinite(x)):
             bad = int(np.flatnonzero(~np.isfinite(x))[0])
-            what = f"plant state x[{bad}] is {x[bad]}"
-        else:
-            i = int(np.argmax(speeds))
-            what = (f"{self._names[i]} speed |v| = {speeds[i]:.4g} exceeds "
-                    f"max_joint_speed = {self._max_speed:g}")
-        self.message = f"diverged at t = {t:.4f} s: {what}"
-        return EventStatus.Failed(self._plant, self.message)
+            return {"type": "divergence", "message": f"plant state x[{bad}] is {x[bad]}"}
+        speeds = np.abs(x[self._nq:])
+        i = int(np.argmax(speeds))
+        if speeds[i] <= self._max_speed:
+            return None
+        return {"type": "divergence",
+                "message": f"{self._names[i]} speed |v| = {speeds[i]:.4g} exceeds "
+                           f"max_joint_speed = {self._max_speed:g}"}
+
+    def _fail(self, root_context, event):
+        t = root_context.get_time()
+        self.event = dict(event, time=t, message=f"at t = {t:.4f} s: {event['message']}")
+        return EventStatus.Failed(self._plant, self.event["message"])
 
 
 def versions():
@@ -66,13 +83,14 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
 
     Args:
         built: an object with diagram, plant, loggers (dict key → log sink),
-            initial_state and info (dict of extra arrays/values for the results).
+            initial_state, info (dict of extra arrays/values for the results)
+            and optionally checks (see RunMonitor).
         scenario: the scenario dataclass (duration, simulator_config,
             max_joint_speed).
     Returns:
         (arrays, meta): arrays keyed by the results-file names; meta a dict
         with the scenario YAML, versions, wall time, real-time factor and
-        events (divergence).
+        events (divergence, lift-off: the run stops at the first).
     """
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -80,7 +98,8 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     plant_context = built.plant.GetMyMutableContextFromRoot(root)
     built.plant.SetPositionsAndVelocities(plant_context, built.initial_state)
     speed_names = built.plant.GetVelocityNames(add_model_instance_prefix=False)
-    monitor = DivergenceMonitor(built.plant, plant_context, scenario.max_joint_speed, speed_names)
+    monitor = RunMonitor(built.plant, plant_context, scenario.max_joint_speed, speed_names,
+                         getattr(built, "checks", ()))
     simulator.set_monitor(monitor)
     simulator.Initialize()
 
@@ -93,8 +112,9 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
         try:
             simulator.AdvanceTo(t)
         except RuntimeError as e:
-            events.append({"type": "divergence", "time": root.get_time(),
-                           "message": monitor.message or str(e).splitlines()[0]})
+            if monitor.event is None:  # not ours: a Drake or system error
+                raise
+            events.append(monitor.event)
             break
         wall = time.perf_counter() - start
         if show_progress and wall > _PROGRESS_AFTER:

@@ -111,14 +111,18 @@ class MultiPriorityController(LeafSystem):
         self._tau_index = self.DeclareDiscreteState(n)
         self._a_index = self.DeclareDiscreteState(BasicVector(np.asarray(a_hat0, float)))
         self._V_index = self.DeclareDiscreteState(1)
-        # Updates at t = 0 (initialization), h, 2h, …: each sample exactly once.
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(control_period, control_period, self._update)
+        # Samples at t = 0, h, 2h, …. The initialization event fills τ(0) and V(0)
+        # (so that they are not zero before the first sample) without adapting.
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareStateOutputPort("actuation", self._tau_index)
         self.DeclareStateOutputPort("a_hat", self._a_index)
         self.DeclareStateOutputPort("lyapunov", self._V_index)
 
-    def _update(self, context, discrete_state):
+    def _initialize(self, context, discrete_state):
+        self._update(context, discrete_state, step=0.0)
+
+    def _update(self, context, discrete_state, step=None):
         n = self._n
         x = self._state_port.Eval(context)
         q, qd = x[:n], x[n:]
@@ -131,7 +135,7 @@ class MultiPriorityController(LeafSystem):
         V = multipriority_control_step(
             Y, a_hat, s, self._Y.mass_times(q, s, self._G_true), self._e1_port.Eval(context),
             self._J1_port.Eval(context).reshape(self._m1, n), self._K, self._k1, self._a,
-            self._Gamma, self._h, self._adaptive, tau, a_next)
+            self._Gamma, self._h if step is None else step, self._adaptive, tau, a_next)
         discrete_state.set_value(self._tau_index, tau)
         discrete_state.set_value(self._a_index, a_next)
         discrete_state.set_value(self._V_index, np.array([V]))

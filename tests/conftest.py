@@ -1,0 +1,32 @@
+"""Shared fixtures: planar runs simulated once per test session."""
+
+import pytest
+
+from diagrams.planar import BuildPlanarDiagram
+from diagrams.run import KINDS
+from diagrams.scenario_io import load_scenario
+from diagrams.simulate import simulate
+
+
+def run_planar(name, **overrides):
+    """Simulates a planar scenario (with field overrides); returns (arrays, meta)."""
+    scenario_id, scenario = load_scenario(name, {k: v.schema for k, v in KINDS.items()})
+    for field, value in overrides.items():
+        setattr(scenario, field, value)
+    scenario.validate()
+    return simulate(BuildPlanarDiagram(scenario), scenario, scenario_id, quiet=True)
+
+
+@pytest.fixture(scope="session")
+def planar_nonlinear_run():
+    return run_planar("planar_nonlinear")
+
+
+@pytest.fixture(scope="session")
+def planar_adaptive_run():
+    return run_planar("planar_adaptive")
+
+
+@pytest.fixture(scope="session")
+def planar_adaptive_damped_run():
+    return run_planar("planar_adaptive_damped")

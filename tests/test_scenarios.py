@@ -1,0 +1,79 @@
+"""Scenario files and the command line: every shipped scenario loads, and bad
+input stops with one line naming the field."""
+
+import subprocess
+import sys
+
+import pytest
+
+from diagrams.__main__ import main
+from diagrams.run import KINDS
+from diagrams.scenario_io import ScenarioError, load_scenario, scenario_ids
+
+SCHEMAS = {k: v.schema for k, v in KINDS.items()}
+PLANAR = "planar_adaptive"
+
+
+def test_every_shipped_scenario_loads():
+    ids = scenario_ids()
+    for paper in ("planar_nonlinear", "planar_nonlinear_uncertain", "planar_adaptive",
+                  "planar_adaptive_damped"):
+        assert paper in ids
+    for name in ids:
+        scenario_id, scenario = load_scenario(name, SCHEMAS)
+        assert scenario_id == name
+
+
+def write_variant(tmp_path, replace, by):
+    from diagrams.scenario_io import scenario_path
+    text = scenario_path(PLANAR).read_text()
+    assert replace in text
+    path = tmp_path / "variant.yaml"
+    path.write_text(text.replace(replace, by, 1))
+    return str(path)
+
+
+@pytest.mark.parametrize("replace, by, field", [
+    ("duration: 8.0", "duraton: 8.0", "duraton"),  # unknown field
+    ("resolver: recursive", "K: [8.0, 8.0, 8.0]", "K"),  # wrong vector length
+    ("resolver: recursive", "K: [8.0, 0.0, 8.0, 8.0]", "K"),  # non-positive gain
+    ("resolver: recursive", "k1: -1.0", "k1"),
+    ("resolver: recursive", "resolver: newton", "resolver"),
+    ("controller: adaptive", "controller: pid", "controller"),
+    ("gain: [5.0, 5.0]", "gain: [5.0]", "tasks[0].gain"),
+    ("gain: [4.0]\n    reference_offset: [1.57", "gain: [0.0]\n    reference_offset: [1.57",
+     "tasks[1].gain"),
+    ("resolver: recursive", "q0: [0.1, 0.2]", "q0"),
+    ("index: 4", "index: 7", "tasks[1].index"),
+    ("duration: 8.0", "duration: -1.0", "duration"),
+])
+def test_bad_field_is_named(tmp_path, replace, by, field):
+    path = write_variant(tmp_path, replace, by)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path, SCHEMAS)
+    message = str(info.value)
+    assert field in message and "\n" not in message
+
+
+def test_unknown_id():
+    with pytest.raises(ScenarioError, match="unknown scenario 'planar_adaptve'"):
+        load_scenario("planar_adaptve", SCHEMAS)
+
+
+def test_cli_prints_one_line_and_exits_2(tmp_path, capsys):
+    path = write_variant(tmp_path, "resolver: recursive", "K: [8.0, 8.0]")
+    assert main([path, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "K" in err
+    assert main(["no_such_scenario"]) == 2
+    assert main([PLANAR, "--duration", "-3"]) == 2
+
+
+def test_cli_runs_a_short_scenario(tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "diagrams", "planar_nonlinear", "--duration", "0.5",
+         "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "real-time factor" in result.stdout
+    assert (tmp_path / "planar_nonlinear.npz").exists()
+    assert (tmp_path / "planar_nonlinear_arm.png").exists()
