@@ -158,6 +158,7 @@ class MultiPriorityResolver(LeafSystem):
                                                 dtype=float))
         self._damping_start = np.asarray(
             damping_start_times if damping_start_times is not None else np.zeros(k), dtype=float)
+        self._damping_scheduled = bool(np.any(self._damping_start > 0.0))
         self._n = num_joints
         m1 = task_dims[0]
 
@@ -182,7 +183,9 @@ class MultiPriorityResolver(LeafSystem):
     def _calc_resolution(self, context, abstract_value):
         state = self._state_port.Eval(context)
         n = self._n
-        damping_sq = np.where(context.get_time() >= self._damping_start, self._damping_sq, 0.0)
+        damping_sq = self._damping_sq
+        if self._damping_scheduled:
+            damping_sq = np.where(context.get_time() >= self._damping_start, damping_sq, 0.0)
         abstract_value.set_value(self._resolution(
             state[:n], state[n:], self._xd_port.Eval(context), self._xdd_port.Eval(context),
             self._xddd_port.Eval(context), damping_sq))

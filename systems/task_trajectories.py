@@ -7,9 +7,8 @@ a circle of radius 1 m about (0.2, 0.15) at ω = 0.25 rad/s, the last link's
 angle π/2 − 0.25 t, and q1 = 35°.
 """
 
-import math
-
 import numpy as np
+from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
@@ -28,31 +27,40 @@ class TaskReferences:
         self.size = int(sum(dims))
         self._offset = np.concatenate([np.broadcast_to(np.asarray(c, float), (m,))
                                        for c, m in zip(offsets, dims)])
-        self._ramp_rate = np.zeros(self.size)
-        self._circles = []  # (start index, ρ, ω)
+        self._rate = np.zeros(self.size)  # ω of each row (both rows of a circle)
+        self._radius = np.zeros(self.size)  # ρ on the first row of a circle, else 0
         start = 0
         for m, rho, w in zip(dims, radii, rates):
-            if m == 2:
-                self._circles.append((start, float(rho), float(w)))
-            elif m == 1:
-                self._ramp_rate[start] = w
-            else:
+            if m not in (1, 2):
                 raise ValueError(f"a task reference has size 1 (ramp) or 2 (circle), not {m}")
+            self._rate[start:start + m] = w
+            if m == 2:
+                self._radius[start] = rho
             start += m
 
     def __call__(self, t):
-        x = self._offset + self._ramp_rate * t
-        xd = self._ramp_rate.copy()
-        xdd = np.zeros(self.size)
-        for i, rho, w in self._circles:
-            s, c = math.sin(w * t), math.cos(w * t)
-            x[i] += rho * s
-            x[i + 1] += rho * c
-            xd[i] = rho * w * c
-            xd[i + 1] = -rho * w * s
-            xdd[i] = -rho * w * w * s
-            xdd[i + 1] = -rho * w * w * c
-        return x, xd, xdd
+        """(x_d, ẋ_d, ẍ_d) at time t (s)."""
+        out = np.empty((3, self.size))
+        circle_and_ramp_references(t, self._offset, self._rate, self._radius, out)
+        return out
+
+
+@njit(cache=True)
+def circle_and_ramp_references(t, offset, rate, radius, out):
+    """Rows of out: x_d, ẋ_d, ẍ_d. A row with ρ > 0 starts a circle (two rows)."""
+    i = 0
+    while i < offset.shape[0]:
+        w = rate[i]
+        if radius[i] > 0.0:
+            rho = radius[i]
+            s, c = np.sin(w * t), np.cos(w * t)
+            out[0, i], out[0, i + 1] = offset[i] + rho * s, offset[i + 1] + rho * c
+            out[1, i], out[1, i + 1] = rho * w * c, -rho * w * s
+            out[2, i], out[2, i + 1] = -rho * w * w * s, -rho * w * w * c
+            i += 2
+        else:
+            out[0, i], out[1, i], out[2, i] = offset[i] + w * t, w, 0.0
+            i += 1
 
 
 class TaskTrajectories(LeafSystem):

@@ -1,0 +1,137 @@
+"""Planar-arm benchmark: real-time factor per scenario, microseconds per
+control step, and how the per-step cost grows with joints and tasks.
+
+    python benchmarks/bench_planar.py [--repeat 3]
+
+Runs are warm (numba's compiled kernels are loaded by a first run, which is not
+counted). The control step is timed inside the simulation: one call of the
+controller's periodic update, which pulls the resolver and the trajectory
+source through their ports, so it includes Drake's port overhead.
+"""
+
+import argparse
+import platform
+import statistics
+import time
+import timeit
+
+import numpy as np
+
+from diagrams.planar import BuildPlanarDiagram
+from diagrams.run import KINDS
+from diagrams.scenario_io import load_scenario
+from diagrams.simulate import simulate
+from systems.multipriority_controller import MultiPriorityController, multipriority_control_step
+from systems.multipriority_resolver import TaskResolution, resolve_recursive
+from systems.planar_arm import PlanarRegressor, PlanarTaskKinematics
+
+SCENARIOS = ["planar_nonlinear", "planar_nonlinear_uncertain", "planar_adaptive",
+             "planar_adaptive_damped"]
+
+
+def machine():
+    cpu = "unknown CPU"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import os
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.machine()}, " \
+           f"Python {platform.python_version()}"
+
+
+class StepTimer:
+    """Wraps MultiPriorityController._update to record each call's duration."""
+
+    def __init__(self):
+        self.samples = []
+        self._original = MultiPriorityController._update
+
+    def __enter__(self):
+        original, samples = self._original, self.samples
+
+        def timed(system, context, discrete_state, step=None):
+            start = time.perf_counter()
+            original(system, context, discrete_state, step)
+            samples.append(time.perf_counter() - start)
+        MultiPriorityController._update = timed
+        return self
+
+    def __exit__(self, *exc):
+        MultiPriorityController._update = self._original
+
+
+def run(name):
+    scenario_id, scenario = load_scenario(name, {k: v.schema for k, v in KINDS.items()})
+    return simulate(BuildPlanarDiagram(scenario), scenario, scenario_id, quiet=True)
+
+
+def scenario_table(repeat):
+    run(SCENARIOS[0])  # warm-up: loads the compiled kernels
+    rows = []
+    for name in SCENARIOS:
+        rtf, steps = [], []
+        for _ in range(repeat):
+            with StepTimer() as timer:
+                _, meta = run(name)
+            rtf.append(meta["real_time_factor"])
+            steps.extend(timer.samples)
+        rows.append((name, statistics.median(rtf), 1e6 * statistics.median(steps),
+                     1e6 * np.percentile(steps, 99)))
+    return rows
+
+
+def math_step_us(n, extra_tasks, number=2000):
+    """Median µs of resolver math + regressor + control law, n joints, the
+    end-effector task plus `extra_tasks` joint-angle tasks."""
+    rng = np.random.default_rng(0)
+    tasks = [("end_effector_position", 0)] + [("joint_angle", i + 1) for i in range(extra_tasks)]
+    dims = [2] + [1] * extra_tasks
+    m = sum(dims)
+    lengths = rng.uniform(0.2, 0.5, n)
+    resolution = TaskResolution(PlanarTaskKinematics(tasks, lengths), resolve_recursive, dims,
+                                np.full(m, 4.0))
+    regressor = PlanarRegressor(lengths)
+    q, qd = rng.normal(size=(2, n))
+    x_d, xd_d, xdd_d = rng.normal(size=(3, m))
+    damping = np.zeros(len(dims))
+    a = np.ones(regressor.num_parameters)
+    metric = regressor.mass_matrix_metric(a)
+    tau, a_next = np.empty(n), np.empty_like(a)
+    K = np.full(n, 8.0)
+
+    def step():
+        r = resolution(q, qd, x_d, xd_d, xdd_d, damping)
+        s = qd - r["qdot_r"]
+        Y = regressor(q, qd, r["qdot_r"], r["qddot_r"])
+        multipriority_control_step(Y, a, s, regressor.mass_times(q, s, metric),
+                                   r["main_task_error"], r["main_task_jacobian"].reshape(2, n),
+                                   K, 1.0, a, a, 1e-3, True, tau, a_next)
+    step()
+    times = timeit.repeat(step, number=number // 10, repeat=10)
+    return 1e6 * statistics.median(times) / (number // 10)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=3, help="runs per scenario")
+    args = parser.parse_args()
+    print(f"machine: {machine()}\n")
+    print("| scenario | real-time factor | control step, median µs | p99 µs |")
+    print("|---|---|---|---|")
+    for name, rtf, median, p99 in scenario_table(args.repeat):
+        print(f"| {name} | {rtf:.1f} | {median:.0f} | {p99:.0f} |")
+    print("\nControl-step math alone (resolver with q̈_r + regressor + control law), median µs:\n")
+    print("| joints n | tasks: EE only | EE + 2 | EE + 4 |")
+    print("|---|---|---|---|")
+    for n in (4, 8, 16, 32):
+        cells = [f"{math_step_us(n, k):.1f}" for k in (0, 2, 4)]
+        print(f"| {n} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,127 @@
+"""`python -m diagrams reproduce`: every paper scenario, one markdown report.
+
+Each paper gets a metrics table and, per paper figure, a sentence saying what
+the paper shows and what this project measured, computed from the results.
+"""
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from diagrams.run import run_scenario, summary_lines
+
+PLANAR_PAPER = ("Adaptive multi-priority control of a redundant 4-DOF planar arm "
+                "(seed 001, Sadeghian & Keshmiri)")
+PLANAR_SCENARIOS = ["planar_nonlinear", "planar_nonlinear_uncertain", "planar_adaptive",
+                    "planar_adaptive_damped"]
+
+
+def _planar_metrics(arrays, meta):
+    t, e = arrays["t"], np.abs(arrays["task_error"])
+    V = arrays["lyapunov"][:, 0]
+    base = t <= 8.0 + 1e-9
+    late = t > 8.0
+    return {
+        "completed": meta["completed"],
+        "rtf": meta["real_time_factor"],
+        "e0": e[0],
+        "e8": e[base][-1],
+        "e_end": e[-1],
+        "main_peak_late": e[late, :2].max() if late.any() else float("nan"),
+        "V_rise": max(float(np.diff(V[base]).max()), 0.0) / V[0],
+        "q3_min_late": np.abs(arrays["q"][late, 2]).min() if late.any() else float("nan"),
+        "tau_peak": np.abs(arrays["tau"]).max(),
+        "estimate_error": (np.abs(arrays["a_hat"][-1] / arrays["a_true"] - 1.0)
+                           if "a_hat" in arrays else None),
+    }
+
+
+def _fmt(values):
+    return " / ".join(f"{v:.1e}" for v in values)
+
+
+def _planar_section(results, undamped):
+    m = {name: _planar_metrics(*results[name]) for name in results}
+    lines = [f"## {PLANAR_PAPER}", "",
+             "| scenario | completed | real-time factor | task errors at 0 s (e1x / e1y / e2 / e3) "
+             "| at 8 s | at end | max rise of V (÷ V0), 0–8 s | peak torque (N m) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, k in m.items():
+        lines.append(f"| {name} | {'yes' if k['completed'] else 'no'} | {k['rtf']:.1f} | "
+                     f"{_fmt(k['e0'])} | {_fmt(k['e8'])} | {_fmt(k['e_end'])} | "
+                     f"{k['V_rise']:.1e} | {k['tau_peak']:.1f} |")
+    lines.append("")
+    n, u, a, d = (m.get(s) for s in PLANAR_SCENARIOS)
+    claims = []
+    if n:
+        claims.append(
+            f"**Fig. 2** (`planar_nonlinear`): the paper shows all three tasks converging under "
+            f"the nonlinear controller with exact parameters. Here the largest task error falls "
+            f"from {n['e0'].max():.2e} to {n['e8'].max():.2e} in 8 s, and V never rises by more "
+            f"than {n['V_rise']:.0e} of V(0).")
+    if u and n:
+        claims.append(
+            f"**Fig. 3** (`planar_nonlinear_uncertain`): with a fixed estimate 0.5 a the paper "
+            f"calls the controller \"somehow robust\". Here the main-task error at 8 s is "
+            f"{u['e8'][:2].max():.2e} m against {n['e8'][:2].max():.2e} m with exact "
+            f"parameters.")
+    if a:
+        claims.append(
+            f"**Figs. 4, 5** (`planar_adaptive`): the paper shows converging errors and the "
+            f"estimates. Here the largest error at 8 s is {a['e8'].max():.2e}, V rises by at "
+            f"most {a['V_rise']:.0e} of V(0). The estimates start at 0.5 a; at the end their "
+            f"relative errors |â/a − 1| have median {np.median(a['estimate_error']):.2f} and "
+            f"maximum {a['estimate_error'].max():.2f}: they need not converge (m1 r1² and I1, and "
+            f"each m_i r_i² and I_i, are only identifiable as sums, and one circle is not "
+            f"persistently exciting).")
+    if d:
+        held = "held" if d["main_peak_late"] < 0.01 else "not held"
+        claims.append(
+            f"**Figs. 6, 7** (`planar_adaptive_damped`): with λ = 0.1 on task 3 from 8 s the "
+            f"paper sacrifices the lowest task and keeps the higher ones through the algorithmic "
+            f"singularity. Here |q3| comes down to {d['q3_min_late']:.1e} rad, the main task is "
+            f"{held} (peak error after 8 s {d['main_peak_late']:.2e} m), and the third task's "
+            f"error grows to {d['e_end'][3]:.2f} rad at 11 s.")
+    if undamped:
+        arrays, meta = undamped
+        stop = "; ".join(e["message"] for e in meta["events"]) or "no event"
+        claims.append(
+            f"Without damping (`planar_adaptive` continued to 11 s) the run stops: {stop}; "
+            f"|q3| was {np.abs(arrays['q'][-1, 2]):.1e} rad at the last sample.")
+    lines += [f"- {c}" for c in claims] + [""]
+    return lines
+
+
+def reproduce(out_dir="out", plots=True):
+    """Runs every paper scenario, writes results, figures and out/report.md."""
+    out_dir = Path(out_dir)
+    # Warm-up: load the compiled kernels so that real-time factors are steady-state.
+    run_scenario(PLANAR_SCENARIOS[0], out_dir / "warm_up", duration=0.01, plots=False,
+                 quiet=True)
+    results, figures, summaries = {}, {}, []
+    for name in PLANAR_SCENARIOS:
+        scenario_id, arrays, meta, _, paths = run_scenario(name, out_dir, plots=plots)
+        results[scenario_id] = (arrays, meta)
+        figures[scenario_id] = paths
+        summary = summary_lines(scenario_id, arrays, meta)
+        summaries += summary
+        print(summary[0])
+    # The paper's motivation for damping: the same run continued without it.
+    _, arrays, meta, _, _ = run_scenario("planar_adaptive", out_dir / "planar_adaptive_to_11s",
+                                         duration=11.0, plots=False)
+    undamped = (arrays, meta)
+    summaries += ["(planar_adaptive continued to 11 s without damping)"]
+    summaries += summary_lines("planar_adaptive", arrays, meta)
+    lines = ["# Reproduction report", "",
+             "Generated by `python -m diagrams reproduce`; every number below is measured "
+             "from the results files next to this report.", ""]
+    lines += _planar_section(results, undamped)
+    for name, paths in figures.items():
+        if paths:
+            lines += [f"### {name}", ""]
+            lines += [f"![{p.stem}]({os.path.relpath(p, out_dir)})" for p in paths] + [""]
+    lines += ["## Run summaries", "", "```", *summaries, "```", ""]
+    report = out_dir / "report.md"
+    report.write_text("\n".join(lines))
+    return report
