@@ -3,6 +3,7 @@ results file, figures and a summary.
 
   python -m diagrams planar_adaptive --out out
   python -m diagrams my_scenario.yaml --duration 2 --no-plots
+  python -m diagrams planar_adaptive_damped --meshcat
   python -m diagrams reproduce --out out
 """
 
@@ -22,6 +23,9 @@ def main(argv=None):
     parser.add_argument("--duration", type=float, default=None,
                         help="simulated time in s (default: the scenario's)")
     parser.add_argument("--no-plots", action="store_true", help="skip the figures")
+    parser.add_argument("--meshcat", action="store_true",
+                        help="show the run live in Meshcat (at real time) and save a replay "
+                             "HTML next to the results")
     args = parser.parse_args(argv)
 
     from diagrams.run import run_scenario, summary_lines  # after --help: Drake imports slowly
@@ -33,7 +37,8 @@ def main(argv=None):
             print(f"report: {report}")
             return 0
         scenario_id, arrays, meta, results, figures = run_scenario(
-            args.scenario, args.out, args.duration, plots=not args.no_plots)
+            args.scenario, args.out, args.duration, plots=not args.no_plots,
+            meshcat=args.meshcat)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

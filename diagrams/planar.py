@@ -9,17 +9,18 @@ import dataclasses as dc
 
 import numpy as np
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive)
+from diagrams.visualization import DESIRED_COLOR, add_meshcat, draw_path
 from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
 from systems.multipriority_resolver import RESOLVER_METHODS, MultiPriorityResolver
 from systems.planar_arm import (PAPER_ARM, URDF_PATH, PlanarRegressor, PlanarTaskKinematics,
-                                lumped_parameters, parameter_names)
+                                end_effector_position, lumped_parameters, parameter_names)
 from systems.task_trajectories import TaskReferences, TaskTrajectories
 
 PAPER_GAMMA = [0.1, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.1, 0.2, 0.2, 0.1, 0.2, 0.2, 0.1, 30, 30, 20, 10]
@@ -132,12 +133,18 @@ class PlanarDiagram:
     loggers: dict  # results key → VectorLogSink
     initial_state: np.ndarray
     info: dict  # data for the results file (true parameters, lengths, names)
+    visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
 
 
-def BuildPlanarDiagram(scenario):
-    """Wires trajectories, resolver, controller and the 4-DOF plant."""
+def BuildPlanarDiagram(scenario, meshcat=None):
+    """Wires trajectories, resolver, controller and the 4-DOF plant; with a
+    Meshcat, also a SceneGraph and a recording MeshcatVisualizer, and the
+    desired end-effector path drawn."""
     builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
+    if meshcat is None:
+        plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
+    else:
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("planar_4dof")
     Parser(plant).AddModels(str(URDF_PATH))
     plant.Finalize()
@@ -184,6 +191,15 @@ def BuildPlanarDiagram(scenario):
         loggers["a_hat"] = LogVectorOutput(controller.GetOutputPort("a_hat"), builder, period)
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
+    visualizer = None
+    if meshcat is not None:
+        visualizer = add_meshcat(builder, scene_graph, meshcat)
+        meshcat.SetCameraPose([0.45, -0.9, 3.0], [0.45, 0.4, 0.0])
+        if tasks[0].kind == "end_effector_position":
+            samples = np.arange(0.0, scenario.duration, scenario.log_period)
+            path = np.array([references(t)[0][:2] for t in samples])
+            draw_path(meshcat, "desired", np.column_stack([path, np.zeros(len(path))]),
+                      DESIRED_COLOR)
     diagram = builder.Build()
     diagram.set_name("planar_multipriority")
     info = {
@@ -192,5 +208,13 @@ def BuildPlanarDiagram(scenario):
         "link_lengths": list(PAPER_ARM.lengths),
     }
     return PlanarDiagram(diagram, plant, loggers,
-                         np.concatenate([scenario.q0, scenario.v0]), info)
+                         np.concatenate([scenario.q0, scenario.v0]), info, visualizer)
+
+
+def planar_paths(arrays):
+    """Desired and actual end-effector paths (T, 3), for drawing."""
+    tip = end_effector_position(arrays["q"], arrays["link_lengths"])
+    zeros = np.zeros((len(tip), 1))
+    return {"desired": np.hstack([arrays["x_d"][:, :2], zeros]),
+            "actual": np.hstack([tip, zeros])}
 

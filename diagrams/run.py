@@ -5,10 +5,12 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.planar import BuildPlanarDiagram, PlanarScenario
+from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_paths
 from diagrams.plots import plot_planar
 from diagrams.scenario_io import load_scenario, with_duration
 from diagrams.simulate import save_results, simulate
+from diagrams.visualization import (ACTUAL_COLOR, draw_path, save_replay, shared_meshcat,
+                                    write_diagram_picture)
 
 
 @dataclass(frozen=True)
@@ -16,17 +18,22 @@ class ScenarioKind:
     """What a scenario family needs: its schema, builder and figures."""
 
     schema: type
-    build: object  # scenario → built diagram (see diagrams.simulate.simulate)
+    build: object  # (scenario, meshcat=None) → built diagram (see diagrams.simulate)
     plot: object  # (arrays, meta, out_dir, stem) → list of figure paths
+    paths: object = None  # arrays → {"desired": (T, 3), "actual": (T, 3)} to draw
 
 
 KINDS = {
-    "planar": ScenarioKind(PlanarScenario, BuildPlanarDiagram, plot_planar),
+    "planar": ScenarioKind(PlanarScenario, BuildPlanarDiagram, plot_planar, planar_paths),
 }
 
 
-def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False):
-    """Runs one scenario id or YAML file.
+def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, meshcat=False):
+    """Runs one scenario id or YAML file; writes the results file, the figures,
+    a picture of the Diagram and, with meshcat, a replay HTML.
+
+    With meshcat the run is shown live in Meshcat at real time (the scenario's
+    simulator_config.target_realtime_rate, if set, wins).
 
     Returns (scenario id, arrays, meta, results path, figure paths).
     """
@@ -34,11 +41,23 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False):
     if duration is not None:
         scenario = with_duration(scenario, duration)
     kind = KINDS[scenario.kind]
-    arrays, meta = simulate(kind.build(scenario), scenario, scenario_id, quiet=quiet)
     out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    viewer = None
+    if meshcat:
+        viewer = shared_meshcat()
+        if scenario.simulator_config.target_realtime_rate == 0.0:
+            scenario.simulator_config.target_realtime_rate = 1.0
+    built = kind.build(scenario, meshcat=viewer) if viewer else kind.build(scenario)
+    write_diagram_picture(built.diagram, out_dir / f"{scenario_id}_diagram")
+    arrays, meta = simulate(built, scenario, scenario_id, quiet=quiet)
     results_path = out_dir / f"{scenario_id}.npz"
     save_results(results_path, arrays, meta)
     figures = kind.plot(arrays, meta, out_dir, scenario_id) if plots else []
+    if viewer:
+        if kind.paths is not None:
+            draw_path(viewer, "actual", kind.paths(arrays)["actual"], ACTUAL_COLOR)
+        save_replay(viewer, built.visualizer, out_dir / f"{scenario_id}_replay.html")
     return scenario_id, arrays, meta, results_path, figures
 
 
