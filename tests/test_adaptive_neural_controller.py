@@ -1,0 +1,115 @@
+"""RANNC: network gradients, the adaptation law of Eq. 28, and the control law."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkWeights,
+                                                adapt_weights, network_forward, robust_term)
+
+rng = np.random.default_rng(11)
+K, H, I = 5, 7, 28
+
+
+def numeric_gradient(weights, x, k, field, index, eps=1e-6):
+    """∂ĥ_k/∂θ for one weight θ = weights.<field>[index], by central differences."""
+    array = getattr(weights, field)
+    saved = array[index]
+    array[index] = saved + eps
+    up = network_forward(weights, x)[0][k]
+    array[index] = saved - eps
+    down = network_forward(weights, x)[0][k]
+    array[index] = saved
+    return (up - down) / (2 * eps)
+
+
+def test_one_update_is_eq28_with_the_true_gradient():
+    weights = NetworkWeights.random(K, H, I, 0.5, seed=1)
+    weights.theta_o[:] = rng.normal(size=K)
+    x, r = rng.normal(size=I), rng.normal(size=K)
+    gamma, h = 0.01, 1e-3
+    before = NetworkWeights(*(np.copy(a) for a in (weights.W_ih, weights.theta_h, weights.w_ho,
+                                                   weights.theta_o)))
+    _, hidden = network_forward(weights, x)
+    adapt_weights(weights, hidden, x, r, gamma, h)
+    # θ_new − θ_old = −h Γ r_k ∂ĥ_k/∂θ, the gradient taken by finite differences.
+    for field, index in [("W_ih", (2, 3, 17)), ("W_ih", (0, 6, 0)), ("theta_h", (4, 1)),
+                         ("w_ho", (1, 5)), ("theta_o", (3,))]:
+        k = index[0]
+        grad = numeric_gradient(before, x, k, field, index)
+        change = getattr(weights, field)[index] - getattr(before, field)[index]
+        assert change == pytest.approx(-h * gamma * r[k] * grad, rel=1e-6, abs=1e-15)
+    # Weights of network k move only with r_k.
+    r_only_0 = np.zeros(K)
+    r_only_0[0] = 1.0
+    frozen = NetworkWeights(*(np.copy(a) for a in (before.W_ih, before.theta_h, before.w_ho,
+                                                   before.theta_o)))
+    adapt_weights(frozen, network_forward(frozen, x)[1], x, r_only_0, gamma, h)
+    np.testing.assert_array_equal(frozen.W_ih[1:], before.W_ih[1:])
+    assert not np.array_equal(frozen.W_ih[0], before.W_ih[0])
+
+
+def test_forward_is_the_paper_network():
+    weights = NetworkWeights.random(K, H, I, 0.5, seed=2)
+    x = rng.normal(size=I)
+    out, _ = network_forward(weights, x)
+    for k in range(K):
+        expected = sum(np.tanh(weights.W_ih[k, j] @ x + weights.theta_h[k, j]) * weights.w_ho[k, j]
+                       for j in range(H)) + weights.theta_o[k]
+        assert out[k] == pytest.approx(expected, rel=1e-12)
+
+
+def test_random_weights_are_seeded():
+    a = NetworkWeights.random(K, H, I, 0.1, seed=5).flat()
+    b = NetworkWeights.random(K, H, I, 0.1, seed=5).flat()
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, NetworkWeights.random(K, H, I, 0.1, seed=6).flat())
+
+
+def make_controller(adapt, scale=0.05, boundary_layer=0.0):
+    gains = dict(Lambda=[2.0] * 5, K_P=[25.0] * 5, K_I=[10.0] * 5, K_robust=[10.0] * 5)
+    return AdaptiveNeuralController(8, [3, 4, 5, 6, 7], 200, gamma=0.01, weight_scale=scale,
+                                    seed=3, control_period=1e-3, adapt=adapt,
+                                    boundary_layer=boundary_layer, **gains)
+
+
+def fixed_inputs(controller):
+    context = controller.CreateDefaultContext()
+    values = {"plant_state": rng.normal(size=16), "J_E": rng.normal(size=25)}
+    for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed"):
+        values[name] = rng.normal(size=5)
+    for name, value in values.items():
+        controller.GetInputPort(name).FixValue(context, value)
+    return context, values
+
+
+def test_without_network_and_adaptation_it_is_pid_plus_sign():
+    controller = make_controller(adapt=False, scale=0.0)
+    context, v = fixed_inputs(controller)
+    simulator = Simulator(controller, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.0035)  # samples at 0, 1, 2, 3 ms
+    r = v["xdot_E"] - (v["xdot_Ed"] - 2.0 * (v["x_E"] - v["x_Ed"]))
+    integral = 3 * 1e-3 * r  # ∫r over the samples 0, 1, 2 ms, used at 3 ms
+    J_E = v["J_E"].reshape(5, 5)
+    expected = J_E.T @ (-10.0 * integral - 25.0 * r - 10.0 * np.sign(r))
+    np.testing.assert_allclose(controller.GetOutputPort("actuation").Eval(context), expected,
+                               rtol=1e-12)
+    np.testing.assert_array_equal(controller.GetOutputPort("network_output").Eval(context), 0)
+
+
+def test_frozen_weights_do_not_move_and_adaptation_does():
+    for adapt in (False, True):
+        controller = make_controller(adapt=adapt)
+        context, _ = fixed_inputs(controller)
+        w0 = context.get_discrete_state(0).value().copy()
+        simulator = Simulator(controller, context)
+        simulator.AdvanceTo(0.01)
+        moved = np.abs(context.get_discrete_state(0).value() - w0).max()
+        assert (moved > 0) == adapt
+
+
+def test_boundary_layer_is_a_saturation():
+    r = np.array([-1.0, -0.01, 0.0, 0.02, 3.0])
+    np.testing.assert_array_equal(robust_term(r, 0.0), np.sign(r))
+    np.testing.assert_allclose(robust_term(r, 0.05), [-1, -0.2, 0, 0.4, 1])
