@@ -12,7 +12,7 @@ from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
-# Simulated time between progress lines and between monitor-free advances (s).
+# Simulated time between progress updates (s).
 _CHUNK = 0.25
 # Wall time after which progress is shown on a terminal (s).
 _PROGRESS_AFTER = 2.0
@@ -112,9 +112,11 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
         try:
             simulator.AdvanceTo(t)
         except RuntimeError as e:
-            if monitor.event is None:  # not ours: a Drake or system error
-                raise
-            events.append(monitor.event)
+            # The monitor's event, or Drake giving up (for example an integrator
+            # that cannot meet its accuracy on a state that blew up in one step).
+            events.append(monitor.event or {
+                "type": "simulator_error", "time": root.get_time(),
+                "message": f"at t = {root.get_time():.4f} s: {str(e).strip().splitlines()[0]}"})
             break
         wall = time.perf_counter() - start
         if show_progress and wall > _PROGRESS_AFTER:
