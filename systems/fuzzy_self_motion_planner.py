@@ -1,0 +1,187 @@
+"""Fuzzy logic self-motion planner (seed 000, Eqs. 18–20).
+
+The EGPM gives the directions of the self-motions; this planner gives their
+magnitudes. One single-input fuzzy system per secondary task i and joint j
+maps the task's safety margin u_i ∈ [0, 1] to a gain k_sij ∈ [0, k_sijM]:
+
+- input sets ZE, VS, QS, SM, NS: triangles of half-width 1/4 centred at
+  0, .25, .5, .75, 1, with shoulders at the ends (u ≤ 0 is fully ZE, u ≥ 1
+  fully NS);
+- output sets ZE, SM, ME, BG, VB with centroids 0, .25, .5, .75, 1 × k_sijM;
+- rules (Eq. 19): ZE → VB, VS → BG, QS → ME, SM → SM, NS → ZE: the closer the
+  task is to danger, the larger the gain;
+- product inference (a rule's firing strength is the membership of its only
+  antecedent) and centroid defuzzification (Eq. 20),
+  k_sij = Σ_l μ_l b_l / Σ_l μ_l;
+- weighted distribution of the joint-speed headroom (Eq. 18),
+  k_sijM = (a_si / Σa) (q̇_jM − q̇_j) / |∂w_i/∂q_j|   if ∂w_i/∂q_j > 0,
+           (a_si / Σa) (q̇_j − q̇_jm) / |∂w_i/∂q_j|   if ∂w_i/∂q_j < 0,
+           0                                          if ∂w_i/∂q_j = 0;
+- self-motion velocities q̇_si = k_si ∘ ∂w_i/∂qᵀ.
+
+Choices the paper leaves open (ours):
+
+- The input is a normalised safety margin u_i, not the raw objective
+  (`singularity_margin`, `tip_over_margin`; the spec's reading).
+- The headroom is clipped at zero: a joint already at or beyond its speed
+  limit in the gradient's direction gets k_sijM = 0 (the printed formula would
+  give a negative gain, but the paper requires k_sij ≥ 0).
+- q̇_sij is computed as f_i · (a_si/Σa) · headroom_ij · sign(∂w_i/∂q_j), with
+  f_i = Σ μ_l c_l / Σ μ_l the defuzzified fraction of k_sijM. This is k_sij ∂w_i/∂q_j
+  without dividing by a gradient that may be tiny, so |q̇_sij| ≤ (a_si/Σa) ·
+  headroom_ij holds to the last bit.
+- An input outside [0, 1] is clipped onto it (the shoulders).
+
+Since the five triangles are a partition of unity and the consequent centroids
+are linear in the antecedent centres, the rule base is, in closed form,
+k_sij = (1 − clip(u_i, 0, 1)) k_sijM; the code evaluates the rule base itself
+(the activations are an output) and the tests check both readings.
+
+All functions work on every task and joint at once (arrays (n_s, n)); the
+LeafSystem is a thin wrapper over `plan_self_motion`.
+"""
+
+import numpy as np
+from numba import njit
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+INPUT_SETS = ("ZE", "VS", "QS", "SM", "NS")
+OUTPUT_SETS = ("ZE", "SM", "ME", "BG", "VB")
+# Eq. 19, rule l: input set INPUT_SETS[l] → output set RULES[INPUT_SETS[l]].
+RULES = {"ZE": "VB", "VS": "BG", "QS": "ME", "SM": "SM", "NS": "ZE"}
+INPUT_CENTRES = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+OUTPUT_CENTROIDS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # × k_sijM
+INPUT_HALF_WIDTH = 0.25
+# Centroid (as a fraction of k_sijM) of the consequent of each rule, in rule order.
+RULE_CONSEQUENTS = np.array([OUTPUT_CENTROIDS[OUTPUT_SETS.index(RULES[s])] for s in INPUT_SETS])
+
+
+def singularity_margin(w1, w1_safe):
+    """u1 = min(w1 / w1_safe, 1) (ours): 0 at a singularity, 1 once the
+    manipulability reaches w1_safe > 0."""
+    return min(max(w1, 0.0) / w1_safe, 1.0)
+
+
+def tip_over_margin(support_forces):
+    """u2 = max(min(N) / N̄, 0) (ours): 1 when the wheels share the load evenly,
+    0 when one is about to lift off (or the mean load N̄ is not positive)."""
+    N = np.asarray(support_forces, dtype=float)
+    mean = N.mean()
+    if not mean > 0.0:
+        return 0.0
+    return max(N.min() / mean, 0.0)
+
+
+@njit(cache=True)
+def rule_activations(u):
+    """Firing strength μ_l(u_i) of the five rules for each task (n_s, 5):
+    triangle memberships of the input sets, u clipped to [0, 1]."""
+    u = np.minimum(np.maximum(u, 0.0), 1.0)
+    return np.maximum(0.0, 1.0 - np.abs(u.reshape(-1, 1) - INPUT_CENTRES.reshape(1, -1))
+                      / INPUT_HALF_WIDTH)
+
+
+@njit(cache=True)
+def plan_self_motion(u, gradients, qdot, qdot_min, qdot_max, weights):
+    """Gains, self-motion velocities and rule activations of every task at once.
+
+    Args:
+        u: safety margins u_i (n_s,).
+        gradients: ∂w_i/∂q, one row per task (n_s, n).
+        qdot: current joint speeds q̇ (n,).
+        qdot_min, qdot_max: joint-speed limits q̇_jm < q̇_jM (n,).
+        weights: a_si > 0 (n_s,).
+
+    Returns:
+        k (n_s, n): gains k_sij; qdot_s (n_s, n): q̇_si = k_si ∘ ∂w_i/∂q;
+        mu (n_s, 5): rule activations.
+    """
+    mu = rule_activations(u)
+    fraction = (mu @ RULE_CONSEQUENTS) / mu.sum(axis=1)  # defuzzified k_sij / k_sijM
+    share = (weights / weights.sum()).reshape(-1, 1)
+    up = np.maximum(qdot_max - qdot, 0.0).reshape(1, -1)
+    down = np.maximum(qdot - qdot_min, 0.0).reshape(1, -1)
+    sign = np.sign(gradients)
+    headroom = share * np.where(sign > 0.0, up, np.where(sign < 0.0, down, 0.0))
+    magnitude = np.abs(gradients)
+    k_max = headroom / np.where(magnitude > 0.0, magnitude, 1.0)  # 0 where ∂w/∂q_j = 0
+    f = fraction.reshape(-1, 1)
+    return f * k_max, f * headroom * sign, mu
+
+
+class FuzzySelfMotionPlanner(LeafSystem):
+    """Self-motion gains and velocities of n_s secondary tasks (Eqs. 18–20).
+
+    Args:
+        weights: a_si > 0, one per task (paper: 0.5, 0.5).
+        qdot_min, qdot_max: joint-speed limits q̇_jm < q̇_jM of the n reduced
+            coordinates (rad/s).
+
+    .. pydrake_system::
+
+        name: FuzzySelfMotionPlanner
+        input_ports:
+        - safety_margins
+        - objective_gradients
+        - joint_speeds
+        output_ports:
+        - self_motion_gains
+        - self_motion_velocities
+        - rule_activations
+
+    ``safety_margins`` is u (n_s), ``objective_gradients`` ∂w_i/∂q row-major
+    (n_s n), ``joint_speeds`` q̇ (n). ``self_motion_gains`` is k_sij and
+    ``self_motion_velocities`` q̇_si, both row-major (n_s n);
+    ``rule_activations`` the firing strengths of the rules ZE→VB, VS→BG,
+    QS→ME, SM→SM, NS→ZE per task, row-major (n_s 5). The outputs are direct
+    feedthrough (no state).
+    """
+
+    def __init__(self, weights, qdot_min, qdot_max):
+        super().__init__()
+        self._weights, self._qdot_min, self._qdot_max = _validated(weights, qdot_min, qdot_max)
+        n_s, n = len(self._weights), len(self._qdot_min)
+        self.num_tasks, self.num_joints = n_s, n
+        self._u_port = self.DeclareVectorInputPort("safety_margins", n_s)
+        self._grad_port = self.DeclareVectorInputPort("objective_gradients", n_s * n)
+        self._qdot_port = self.DeclareVectorInputPort("joint_speeds", n)
+        self._cache = self.DeclareCacheEntry(
+            "plan", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_plan),
+            {self.all_input_ports_ticket()})
+        for i, (name, size) in enumerate((("self_motion_gains", n_s * n),
+                                          ("self_motion_velocities", n_s * n),
+                                          ("rule_activations", n_s * 5))):
+            self.DeclareVectorOutputPort(name, size, self._output(i), {self._cache.ticket()})
+
+    def _calc_plan(self, context, abstract_value):
+        n_s, n = self.num_tasks, self.num_joints
+        k, qdot_s, mu = plan_self_motion(
+            self._u_port.Eval(context), self._grad_port.Eval(context).reshape(n_s, n),
+            self._qdot_port.Eval(context), self._qdot_min, self._qdot_max, self._weights)
+        abstract_value.set_value((k.ravel(), qdot_s.ravel(), mu.ravel()))
+
+    def _output(self, i):
+        def calc(context, output):
+            output.set_value(self._cache.Eval(context)[i])
+        return calc
+
+
+def _validated(weights, qdot_min, qdot_max):
+    """(weights, q̇_m, q̇_M) as float arrays; ValueError naming the bad input."""
+    weights = np.atleast_1d(np.asarray(weights, dtype=float))
+    lo = np.atleast_1d(np.asarray(qdot_min, dtype=float))
+    hi = np.atleast_1d(np.asarray(qdot_max, dtype=float))
+    if weights.ndim != 1 or len(weights) == 0:
+        raise ValueError(f"fuzzy planner: weights must be a non-empty list, got {weights.tolist()}")
+    for i, a in enumerate(weights):
+        if not (np.isfinite(a) and a > 0.0):
+            raise ValueError(f"fuzzy planner: weight a_s{i + 1} = {a} is not positive")
+    if lo.ndim != 1 or hi.ndim != 1 or len(lo) != len(hi) or len(lo) == 0:
+        raise ValueError(f"fuzzy planner: qdot_min ({lo.size}) and qdot_max ({hi.size}) "
+                         f"must be lists of the same, non-zero length")
+    for j, (a, b) in enumerate(zip(lo, hi)):
+        if not (np.isfinite(a) and np.isfinite(b) and a < b):
+            raise ValueError(f"fuzzy planner: joint {j + 1} speed limits [{a}, {b}] "
+                             f"need qdot_min < qdot_max")
+    return weights, lo, hi
