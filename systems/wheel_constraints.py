@@ -1,0 +1,220 @@
+"""Rolling without slip for the mobile manipulator, as constraint forces fed
+to the plant (Drake's MultibodyPlant has no nonholonomic constraint).
+
+With τ_all everything else that acts on the plant,
+
+    τ_all = B sat(u) + τ_g(ζ) − C(ζ, ζ̇) ζ̇ − D ζ̇
+
+(actuation through the plant's actuation matrix, clamped to the actuators'
+effort limits as a continuous plant does; gravity; bias; joint damping), the
+constrained motion is
+
+    M v̇ = τ_all + Āᵀ λ,    Ā v̇ + Ȧ v = −α Ā v,    Ā = [A(ξ) 0₃ₓ₃] (3×8),
+
+so that λ = (Ā M⁻¹ Āᵀ)⁻¹ (−α Ā v − Ȧ v − Ā M⁻¹ τ_all). The generalized force
+Āᵀ λ goes to the plant's applied-generalized-force input. λ = [λ_lat, λ_L,
+λ_R] (N): the ground's lateral force on the axle (along P's y) and the
+traction forces at the left and right contacts (along P's x); each is power
+conjugate to the corresponding row of A ξ̇ (m/s), so the constraint forces do
+no work when A ξ̇ = 0.
+
+Drift correction: the residual obeys d/dt (A ξ̇) = −α A ξ̇, so any violation
+left by the integrator decays at the rate α (1/s). The constraints are
+non-holonomic (not integrable), so there is no position-level drift to
+correct; the pose follows from the wheel rates through ξ̇ = S q̇.
+"""
+
+import numpy as np
+from numba import njit
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from systems.mobile_manipulator import (NUM_POSITIONS, PHI, REFERENCE_ROBOT,
+                                        constraint_bias, fill_constraint_matrix, joint_damping)
+from systems.small_linalg import cholesky_solve
+
+# Default drift-correction rate α (1/s): fast against the motion (≲ 10 rad/s),
+# slow against the steps of the 1 kHz control loop (α h = 0.05 ≪ 1 for h = 1 ms).
+DEFAULT_DRIFT_RATE = 50.0
+
+
+@njit(cache=True)
+def wheel_constraint_step(x, u, M, bias, gravity, model, work, force, lam, residual):
+    """Constraint force Āᵀλ, multipliers λ and residual A ξ̇ at one state.
+
+    Args:
+        x: plant state [ζ; ζ̇] (16).
+        u: actuation (nu); clamped to ±effort_limit like the plant does.
+        M: mass matrix (8, 8); bias: C ζ̇ (8); gravity: τ_g (8).
+        model: (8, nu + 2) = [B | D | p]: the actuation matrix B (8, nu), the
+            joint damping diagonal D (8) and p = [r, b, α, effort limits (nu)].
+        work: scratch (8, 20): Ā (rows 0–2, columns 0–7), [Āᵀ, τ_all] (8–11),
+            M⁻¹ [Āᵀ, τ_all] (12–15), Ā M⁻¹ Āᵀ (rows 0–2, 16–18), λ (rows 0–2, 19).
+        force (8), lam (3), residual (3): outputs.
+    Returns:
+        False when M or Ā M⁻¹ Āᵀ is not numerically positive definite (the
+        outputs are then zero), else True.
+    """
+    n = M.shape[0]
+    nu = u.shape[0]
+    B = model[:, :nu]
+    damping = model[:, nu]
+    params = model[:, nu + 1]
+    r, b, alpha = params[0], params[1], params[2]
+    effort_limit = params[3:3 + nu]
+    work_A = work[:3, 0:n]
+    work_rhs = work[:, n:n + 4]
+    work_X = work[:, n + 4:n + 8]
+    work_G = work[:3, n + 8:n + 11]
+    work_l = work[:3, n + 11:n + 12]
+    phi = x[PHI]
+    v = x[n:]
+    A = work_A
+    A[:, :] = 0.0
+    fill_constraint_matrix(phi, r, b, A)
+    rhs = work_rhs
+    for i in range(n):  # τ_all = B sat(u) + τ_g − C v − D v
+        t = gravity[i] - bias[i] - damping[i] * v[i]
+        for j in range(nu):
+            uj = min(max(u[j], -effort_limit[j]), effort_limit[j])
+            t += B[i, j] * uj
+        rhs[i, 3] = t
+        for k in range(3):
+            rhs[i, k] = A[k, i]
+    X = work_X
+    ok = cholesky_solve(M, rhs, X)  # X = M⁻¹ [Āᵀ, τ_all]
+    constraint_bias(phi, v, residual)  # Ȧ v, for now
+    for k in range(3):
+        s = 0.0
+        for i in range(5):
+            s += A[k, i] * v[i]
+        ak = 0.0
+        for i in range(n):
+            ak += A[k, i] * X[i, 3]
+        work_l[k, 0] = -alpha * s - residual[k] - ak
+        residual[k] = s
+        for c in range(3):
+            g = 0.0
+            for i in range(n):
+                g += A[k, i] * X[i, c]
+            work_G[k, c] = g
+    if ok:
+        ok = cholesky_solve(work_G, work_l, work_l)  # in place: reads row i before writing it
+    if not ok:
+        force[:] = 0.0
+        lam[:] = 0.0
+        return False
+    for k in range(3):
+        lam[k] = work_l[k, 0]
+    for i in range(n):
+        force[i] = A[0, i] * lam[0] + A[1, i] * lam[1] + A[2, i] * lam[2]
+    return True
+
+
+class _ConstraintValues:
+    """The cache entry's value: the three outputs, filled in place."""
+
+    __slots__ = ("force", "multipliers", "residual")
+
+    def __init__(self, n):
+        self.force = np.zeros(n)
+        self.multipliers = np.zeros(3)
+        self.residual = np.zeros(3)
+
+    def __deepcopy__(self, memo):  # AbstractValue.Clone (one per context)
+        other = _ConstraintValues(self.force.shape[0])
+        other.force[:] = self.force
+        other.multipliers[:] = self.multipliers
+        other.residual[:] = self.residual
+        return other
+
+
+class WheelConstraints(LeafSystem):
+    """Lateral no-slip and rolling constraints of the two driving wheels.
+
+    Args:
+        plant: the finalized continuous MultibodyPlant of the robot (the one
+            being simulated; this system keeps its own context of it).
+        params: robot data (wheel_radius r, half_track b), see
+            systems.mobile_manipulator.MobileManipulatorParameters.
+        drift_rate: α (1/s), the rate at which a residual A ξ̇ decays.
+
+    .. pydrake_system::
+
+        name: WheelConstraints
+        input_ports:
+        - plant_state
+        - actuation
+        output_ports:
+        - constraint_force
+        - multipliers
+        - constraint_residual
+
+    ``plant_state`` is [ζ; ζ̇] (16); ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3]
+    (N m), the plant's actuation input. ``constraint_force`` is Āᵀλ (8, N or
+    N m, for the plant's applied-generalized-force input), ``multipliers`` λ =
+    [λ_lat, λ_L, λ_R] (N), ``constraint_residual`` A(ξ) ξ̇ (3, m/s).
+
+    All three outputs come from one cache entry that depends on the inputs;
+    constraint_force is evaluated at every derivative evaluation.
+    """
+
+    def __init__(self, plant, params=REFERENCE_ROBOT, drift_rate=DEFAULT_DRIFT_RATE):
+        super().__init__()
+        params.validate()
+        if not (np.isfinite(drift_rate) and drift_rate >= 0):
+            raise ValueError(f"drift_rate must be non-negative, got {drift_rate}")
+        n = plant.num_velocities()
+        if n != NUM_POSITIONS or plant.num_positions() != NUM_POSITIONS:
+            raise ValueError(f"the plant must have ζ ∈ R^{NUM_POSITIONS}, got "
+                             f"{plant.num_positions()} positions")
+        nu = plant.num_actuators()
+        self._plant = plant
+        self._plant_context = plant.CreateDefaultContext()
+        if nu + 3 > n:
+            raise ValueError(f"the plant has {nu} actuators; at most {n - 3} fit the model array")
+        effort_limit = np.array([plant.get_joint_actuator(i).effort_limit()
+                                 for i in plant.GetJointActuatorIndices()])
+        # Everything constant, in one array (one argument for the kernel).
+        self._model = np.zeros((n, nu + 2))
+        self._model[:, :nu] = plant.MakeActuationMatrix()
+        self._model[:, nu] = joint_damping(plant)
+        self._model[:3 + nu, nu + 1] = [params.wheel_radius, params.half_track,
+                                         float(drift_rate), *effort_limit]
+        self.drift_rate = float(drift_rate)
+        self._work = np.zeros((n, n + 12))
+
+        self._state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self._actuation_port = self.DeclareVectorInputPort("actuation", nu)
+        self._cache = self.DeclareCacheEntry(
+            "constraint_values",
+            ValueProducer(allocate=AbstractValue.Make(_ConstraintValues(n)).Clone,
+                          calc=self._calc_values),
+            {self.all_input_ports_ticket()})
+        ticket = {self._cache.ticket()}
+        self.DeclareVectorOutputPort("constraint_force", n, self._calc_force, ticket)
+        self.DeclareVectorOutputPort("multipliers", 3, self._calc_multipliers, ticket)
+        self.DeclareVectorOutputPort("constraint_residual", 3, self._calc_residual, ticket)
+
+    def _calc_values(self, context, abstract_value):
+        x = self._state_port.Eval(context)
+        u = self._actuation_port.Eval(context)
+        plant, plant_context = self._plant, self._plant_context
+        plant.SetPositionsAndVelocities(plant_context, x)
+        values = abstract_value.get_mutable_value()
+        ok = wheel_constraint_step(
+            x, u, plant.CalcMassMatrix(plant_context), plant.CalcBiasTerm(plant_context),
+            plant.CalcGravityGeneralizedForces(plant_context), self._model, self._work,
+            values.force, values.multipliers, values.residual)
+        if not ok:
+            raise RuntimeError(f"WheelConstraints: the constrained mass matrix is singular at "
+                               f"t = {context.get_time():.4f} s, state {x.tolist()}")
+
+    def _calc_force(self, context, output):
+        output.set_value(self._cache.Eval(context).force)
+
+    def _calc_multipliers(self, context, output):
+        output.set_value(self._cache.Eval(context).multipliers)
+
+    def _calc_residual(self, context, output):
+        output.set_value(self._cache.Eval(context).residual)
