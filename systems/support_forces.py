@@ -1,0 +1,237 @@
+"""Wheel support (normal) forces of the mobile manipulator and the tip-over
+objective w2 (seed 000, Eq. 4; spec "Wheel support forces and tip-over").
+
+The planar base joint carries the out-of-plane part of the wrench that the
+ground applies to the robot: with the contacts c_i = (x_i, y_i, 0) in P
+(left wheel, right wheel, castor) and N = [N_L, N_R, N_C] their normal forces,
+the vertical force F_z and the moments M_x, M_y about O_m, in P, are
+
+    [F_z, M_x, M_y]ᵀ = C N,   C = [[1, 1, 1], [y_L, y_R, y_C], [−x_L, −x_R, −x_C]]
+
+(the traction and lateral forces lie in the ground plane through O_m and add
+nothing to M_x, M_y). For the reference robot this is N_L + N_R + N_C = F_z,
+b N_L − b N_R = M_x, 0.45 N_C = M_y. C is invertible unless the contacts are
+collinear (MobileManipulatorParameters.validate refuses that).
+
+The dynamic N comes from the plant's joint reaction forces (Drake's
+MultibodyPlant computes them for continuous plants too, from the current
+accelerations; so they include the inertial forces of arm and base and the
+wheel-constraint forces applied to the plant). The quasi-static N uses the
+centre of mass only, N_qs = C⁻¹ m g [1, y_c, −x_c]ᵀ; its gradient is what the
+tip-over objective's gradient may use.
+
+    w2 = −(1/3) Σ_i (N_i − N̄)²,   N̄ = mean(N)   (maximised: 0 when evenly loaded)
+
+A normal force below the lift-off threshold (default 0 N) means that contact
+lifts off: the planar model cannot tip over, so the run must stop and say so
+(see `MakeLiftOffCheck`).
+"""
+
+import numpy as np
+from numba import njit
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from systems.mobile_manipulator import BASE_JOINT_NAME, PLATFORM_BODY, REFERENCE_ROBOT, WHEEL_NAMES
+
+
+def support_matrix(contacts):
+    """C (3×3) with [F_z, M_x, M_y] = C N for contacts (3, 2) = (x_i, y_i) in P."""
+    c = np.asarray(contacts, dtype=float)
+    return np.array([np.ones(3), c[:, 1], -c[:, 0]])
+
+
+def support_forces_from_wrench(wrench, C_inv):
+    """N (3) from the ground's out-of-plane wrench [F_z, M_x, M_y] (N, N m)."""
+    return C_inv @ wrench
+
+
+def quasi_static_support_forces(com, mass, gravity, C_inv):
+    """N (3) that hold the robot at rest: weight m g at the centre of mass
+    com = (x_c, y_c, ...) in P; F_z = m g, M_x = m g y_c, M_y = −m g x_c."""
+    mg = mass * gravity
+    return C_inv @ np.array([mg, mg * com[1], -mg * com[0]])
+
+
+def quasi_static_support_force_gradient(com_jacobian, mass, gravity, C_inv):
+    """∂N_qs/∂q (3×k) from ∂p_PoCm/∂q (3×k, in P)."""
+    mg = mass * gravity
+    J = np.asarray(com_jacobian)
+    return C_inv @ np.vstack([np.zeros(J.shape[1]), mg * J[1], -mg * J[0]])
+
+
+def tip_over_objective(N):
+    """w2 = −(1/3) Σ (N_i − N̄)² (N²)."""
+    d = np.asarray(N) - np.mean(N)
+    return -(d @ d) / 3.0
+
+
+def tip_over_objective_gradient(N, dN):
+    """∂w2/∂q = −(2/3) Σ_i (N_i − N̄) ∂N_i/∂q, for dN = ∂N/∂q (3×k)
+    (the ∂N̄ terms cancel because Σ (N_i − N̄) = 0)."""
+    d = np.asarray(N) - np.mean(N)
+    return -(2.0 / 3.0) * (d @ np.asarray(dN))
+
+
+@njit(cache=True)
+def support_forces_into(wrench, C_inv, threshold, N, objective, lift_off):
+    """N = C⁻¹ [F_z, M_x, M_y], objective[0] = w2, lift_off = (N < threshold)."""
+    mean = 0.0
+    for i in range(3):
+        N[i] = C_inv[i, 0] * wrench[0] + C_inv[i, 1] * wrench[1] + C_inv[i, 2] * wrench[2]
+        mean += N[i] / 3.0
+    w = 0.0
+    for i in range(3):
+        w -= (N[i] - mean) ** 2 / 3.0
+        lift_off[i] = 1.0 if N[i] < threshold else 0.0
+    objective[0] = w
+
+
+def quasi_static_support_forces_of(model, zeta):
+    """N_qs at ζ for a systems.mobile_manipulator.MobileManipulatorModel."""
+    params = model.params
+    C_inv = np.linalg.inv(support_matrix(params.contact_points))
+    mass = model.plant.CalcTotalMass(model.context)
+    return quasi_static_support_forces(model.centre_of_mass_in_platform(zeta), mass,
+                                       params.gravity, C_inv)
+
+
+def quasi_static_support_force_gradient_of(model, zeta):
+    """∂N_qs/∂q (3×5) at ζ for a MobileManipulatorModel (wheel columns zero)."""
+    params = model.params
+    C_inv = np.linalg.inv(support_matrix(params.contact_points))
+    mass = model.plant.CalcTotalMass(model.context)
+    return quasi_static_support_force_gradient(
+        model.centre_of_mass_jacobian_in_platform(zeta), mass, params.gravity, C_inv)
+
+
+class _SupportValues:
+    __slots__ = ("forces", "objective", "lift_off")
+
+    def __init__(self):
+        self.forces = np.zeros(3)
+        self.objective = np.zeros(1)
+        self.lift_off = np.zeros(3)
+
+    def __deepcopy__(self, memo):
+        other = _SupportValues()
+        other.forces[:] = self.forces
+        other.objective[:] = self.objective
+        other.lift_off[:] = self.lift_off
+        return other
+
+
+class SupportForces(LeafSystem):
+    """Normal forces of the three ground contacts from the plant's reaction
+    force at the planar base joint.
+
+    Args:
+        plant: the finalized MultibodyPlant of the robot (for the base joint's
+            index and frames; no context is kept).
+        params: robot data (contact points), see MobileManipulatorParameters.
+        lift_off_threshold: a normal force below this (N) counts as lift-off.
+
+    .. pydrake_system::
+
+        name: SupportForces
+        input_ports:
+        - reaction_forces
+        output_ports:
+        - support_forces
+        - tip_over_objective
+        - lift_off
+
+    ``reaction_forces`` is the plant's get_reaction_forces_output_port()
+    (abstract: one SpatialForce per joint). ``support_forces`` is N = [N_L,
+    N_R, N_C] (N); ``tip_over_objective`` w2 (1, N²); ``lift_off`` one
+    indicator per contact (1.0 where N_i < lift_off_threshold, else 0.0).
+    """
+
+    def __init__(self, plant, params=REFERENCE_ROBOT, lift_off_threshold=0.0):
+        super().__init__()
+        params.validate()
+        joint = plant.GetJointByName(BASE_JOINT_NAME)
+        if joint.child_body().name() != PLATFORM_BODY:
+            raise ValueError(f"joint {BASE_JOINT_NAME!r} must carry body {PLATFORM_BODY!r}")
+        self._joint_index = int(joint.index())
+        # F_CJc_Jc is on the platform at Jc, expressed in Jc; shift it to O_m, in P.
+        X_PJc = joint.frame_on_child().GetFixedPoseInBodyFrame()
+        self._R_PJc = X_PJc.rotation().matrix()
+        self._p_PJc = X_PJc.translation().copy()
+        self._Jc_is_P = bool(np.array_equal(self._R_PJc, np.eye(3)) and not self._p_PJc.any())
+        self._C_inv = np.linalg.inv(support_matrix(params.contact_points))
+        self.lift_off_threshold = float(lift_off_threshold)
+        self.wheel_names = WHEEL_NAMES
+
+        self._reaction_port = self.DeclareAbstractInputPort(
+            "reaction_forces", plant.get_reaction_forces_output_port().Allocate())
+        self._cache = self.DeclareCacheEntry(
+            "support_values",
+            ValueProducer(allocate=AbstractValue.Make(_SupportValues()).Clone,
+                          calc=self._calc_values),
+            {self.all_input_ports_ticket()})
+        ticket = {self._cache.ticket()}
+        self.DeclareVectorOutputPort("support_forces", 3, self._calc_forces, ticket)
+        self.DeclareVectorOutputPort("tip_over_objective", 1, self._calc_objective, ticket)
+        self.DeclareVectorOutputPort("lift_off", 3, self._calc_lift_off, ticket)
+
+    def ground_wrench(self, F_PJc_Jc):
+        """[F_z, M_x, M_y] at O_m, in P, from the base joint's reaction force
+        F_PJc_Jc (on the platform at Jc, expressed in Jc)."""
+        f = F_PJc_Jc.translational()
+        m = F_PJc_Jc.rotational()
+        if self._Jc_is_P:
+            return np.array([f[2], m[0], m[1]])
+        R, p = self._R_PJc, self._p_PJc
+        f = R @ f
+        m = R @ m
+        return np.array([f[2], m[0] + p[1] * f[2] - p[2] * f[1], m[1] + p[2] * f[0] - p[0] * f[2]])
+
+    def _calc_values(self, context, abstract_value):
+        F = self._reaction_port.Eval(context)[self._joint_index]
+        values = abstract_value.get_mutable_value()
+        N = values.forces
+        support_forces_into(self.ground_wrench(F), self._C_inv, self.lift_off_threshold,
+                            N, values.objective, values.lift_off)
+
+    def _calc_forces(self, context, output):
+        output.set_value(self._cache.Eval(context).forces)
+
+    def _calc_objective(self, context, output):
+        output.set_value(self._cache.Eval(context).objective)
+
+    def _calc_lift_off(self, context, output):
+        output.set_value(self._cache.Eval(context).lift_off)
+
+
+def MakeLiftOffCheck(support_forces, period=0.0):
+    """A check for diagrams.simulate (built.checks): root context → None, or
+    the lift-off event dict(type="lift_off", wheel=..., support_forces=[...],
+    message=...) for the first contact whose N_i is below the threshold.
+
+    Args:
+        support_forces: the SupportForces system in the diagram.
+        period: evaluate at most once per `period` of simulated time (s);
+            0 checks at every step. Evaluating N costs a forward-dynamics
+            solve, so a period trades detection delay for speed.
+    """
+    port = support_forces.GetOutputPort("support_forces")
+    threshold = support_forces.lift_off_threshold
+    names = support_forces.wheel_names
+    next_time = [-np.inf]
+
+    def check(root_context):
+        t = root_context.get_time()
+        if t < next_time[0]:
+            return None
+        next_time[0] = t + period
+        N = port.Eval(support_forces.GetMyContextFromRoot(root_context))
+        low = np.flatnonzero(N < threshold)
+        if low.size == 0:
+            return None
+        i = int(low[np.argmin(N[low])])
+        return {"type": "lift_off", "wheel": names[i], "support_forces": N.tolist(),
+                "message": f"{names[i]} wheel lifts off: N = [{N[0]:.1f}, {N[1]:.1f}, "
+                           f"{N[2]:.1f}] N (threshold {threshold:g} N)"}
+
+    return check
