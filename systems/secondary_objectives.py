@@ -1,0 +1,389 @@
+"""Secondary objectives w_i(q) and their gradients (seed 000, Eq. 4), all maximised.
+
+- ``manipulability``: w1 = sqrt(det(J Jᵀ)) (Yoshikawa);
+- ``tip_over``: w2 = −(1/3) Σ (N_i − N̄)² — a hook only (below);
+- ``joint_limits``: −(1/2k) Σ_i ((q_i − q̄_i)/(q_iM − q_im))² over k given joints,
+  q̄ the middle of the range;
+- ``obstacle_distance``: min_{i,j} ||x_ci − x_oj|| between critical points on the
+  robot and point obstacles.
+
+"Gradient with respect to the reduced coordinates q" means the row g with
+ẇ = g q̇ for the reduced speeds q̇ (for a nonholonomic base q is not a set of
+coordinates; g = ∂w/∂ζ S̄(ζ) with ζ̇ = S̄ q̇). Positions come in as ζ.
+
+Gradients:
+- manipulability: exact given ∂J/∂q_j, ∂w1/∂q_j = w1 ⟨J^†ᵀ, ∂J/∂q_j⟩_F (from
+  d sqrt(det A) = ½ sqrt(det A) tr(A⁻¹ dA), A = J Jᵀ). ∂J/∂q_j, the derivative
+  of J(ζ) along ζ̇ = S̄ e_j, comes from a `jacobian_derivatives` callable when the
+  robot has one, otherwise from central differences of the kinematics callable
+  along the columns of S̄ (step 1e-5: error ≈ 1e-10 relative). At w1 = 0 the
+  gradient is not defined; it is returned as zero.
+- joint limits, obstacles: analytic (the obstacle term from the critical
+  points' Jacobians; at a switch of the closest pair it is one-sided, at zero
+  distance it is returned as zero).
+
+Safety margins u ∈ [0, 1] for the fuzzy planner (1 = safe): u1 and u2 are the
+spec's (`systems.fuzzy_self_motion_planner`); for joint limits
+u = 1 − max_i |q_i − q̄_i| / ((q_iM − q_im)/2) and for obstacles
+u = min(d / d_safe, 1) are ours.
+
+A scenario lists its objectives as data: a list of names, or of
+``ObjectiveSpec(name, params)``, built in that order by `build_objectives` from
+an `ObjectiveModel` that holds the robot's callables (see `OBJECTIVES`).
+
+The tip-over hook: w2's value comes from the dynamic support forces N and its
+gradient from a quasi-static centre-of-mass model of the robot. Both belong to
+the plant (support forces module) and are not written here: pass them as
+``ObjectiveModel.tip_over_value(N) -> w2`` and
+``ObjectiveModel.tip_over_gradient(ζ) -> (n,)``; building "tip_over" without
+them fails with a message saying so.
+"""
+
+import dataclasses as dc
+import inspect
+from typing import Callable, Optional
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from systems.fuzzy_self_motion_planner import singularity_margin, tip_over_margin
+
+JACOBIAN_FD_STEP = 1e-5
+
+
+# --------------------------------------------------------------------------------------
+# Plain functions
+
+def manipulability(J):
+    """w1 = sqrt(det(J Jᵀ)); 0 where round-off makes the determinant ≤ 0."""
+    d = np.linalg.det(J @ J.T)
+    return float(np.sqrt(d)) if d > 0.0 else 0.0
+
+
+def manipulability_gradient(J, dJ):
+    """∂w1/∂q_j = w1 Σ_ab (J^†)_ba (∂J/∂q_j)_ab, for dJ (n, m, n) with dJ[j] = ∂J/∂q_j.
+    Zero where w1 = 0."""
+    A = J @ J.T
+    d = np.linalg.det(A)
+    if not d > 0.0:
+        return np.zeros(dJ.shape[0])
+    pinv_t = np.linalg.solve(A, J)  # (J^†)ᵀ = A⁻¹ J
+    return np.sqrt(d) * np.einsum("ab,jab->j", pinv_t, dJ)
+
+
+def jacobian_derivatives_fd(kinematics, zeta, tangent=None, step=JACOBIAN_FD_STEP):
+    """dJ (n, m, n): central differences of J(ζ) along the columns of S̄ (tangent,
+    (nζ, n); identity by default)."""
+    zeta = np.asarray(zeta, dtype=float)
+    S = np.eye(zeta.shape[0]) if tangent is None else np.asarray(tangent, dtype=float)
+    out = []
+    for j in range(S.shape[1]):
+        _, Jp = kinematics(zeta + step * S[:, j])
+        _, Jm = kinematics(zeta - step * S[:, j])
+        out.append((np.asarray(Jp) - np.asarray(Jm)) / (2.0 * step))
+    return np.array(out)
+
+
+def joint_limit_objective(q, lower, upper):
+    """(w, ∂w/∂q) of −(1/2k) Σ ((q_i − q̄_i)/(q_iM − q_im))² over the k joints q."""
+    q, lower, upper = (np.asarray(a, dtype=float) for a in (q, lower, upper))
+    k = q.shape[0]
+    span = upper - lower
+    s = (q - 0.5 * (lower + upper)) / span
+    return -0.5 / k * float(s @ s), -(1.0 / k) * s / span
+
+
+def obstacle_distance_objective(points, point_jacobians, obstacles):
+    """(w, ∂w/∂q) of min_{i,j} ||x_ci − x_oj||.
+
+    Args:
+        points: critical points x_ci (k, d).
+        point_jacobians: their Jacobians ∂ẋ_ci/∂q̇ (k, d, n).
+        obstacles: point obstacles x_oj (o, d).
+    """
+    diff = points[:, None, :] - obstacles[None, :, :]
+    dist = np.linalg.norm(diff, axis=-1)
+    i, j = np.unravel_index(np.argmin(dist), dist.shape)
+    d = float(dist[i, j])
+    if not d > 0.0:
+        return d, np.zeros(point_jacobians.shape[-1])
+    return d, (diff[i, j] / d) @ point_jacobians[i]
+
+
+# --------------------------------------------------------------------------------------
+# Objectives: each is called as objective(ζ, support_forces) → (w, ∂w/∂q (n,)) and
+# has margin(ζ, w, support_forces) → u ∈ [0, 1].
+
+class Manipulability:
+    """w1 = sqrt(det(J Jᵀ)) and its gradient (module doc)."""
+
+    name = "manipulability"
+    needs_support_forces = False
+
+    def __init__(self, kinematics, w1_safe, tangent=None, jacobian_derivatives=None):
+        if not w1_safe > 0.0:
+            raise ValueError(f"objective 'manipulability': w1_safe = {w1_safe} is not positive")
+        self._kinematics = kinematics
+        self._tangent = tangent
+        self._dJ = jacobian_derivatives
+        self.w1_safe = float(w1_safe)
+
+    def __call__(self, zeta, support_forces=None):
+        _, J = self._kinematics(zeta)
+        J = np.asarray(J, dtype=float)
+        if self._dJ is not None:
+            dJ = np.asarray(self._dJ(zeta), dtype=float)
+        else:
+            S = self._tangent(zeta) if self._tangent is not None else None
+            dJ = jacobian_derivatives_fd(self._kinematics, zeta, S)
+        return manipulability(J), manipulability_gradient(J, dJ)
+
+    def margin(self, zeta, w, support_forces=None):
+        return singularity_margin(w, self.w1_safe)
+
+
+class JointLimits:
+    """The joint-limit objective over the joints at ζ[position_indices], whose
+    reduced speeds are q̇[reduced_indices]."""
+
+    name = "joint_limits"
+    needs_support_forces = False
+
+    def __init__(self, position_indices, reduced_indices, lower, upper, num_reduced):
+        self._pos = np.asarray(position_indices, dtype=np.int64)
+        self._red = np.asarray(reduced_indices, dtype=np.int64)
+        self._lower = np.asarray(lower, dtype=float)
+        self._upper = np.asarray(upper, dtype=float)
+        k = len(self._pos)
+        if k == 0 or not (len(self._red) == len(self._lower) == len(self._upper) == k):
+            raise ValueError(f"objective 'joint_limits': position_indices ({k}), reduced_indices "
+                             f"({len(self._red)}), lower ({len(self._lower)}) and upper "
+                             f"({len(self._upper)}) must have the same non-zero length")
+        if np.any(~(self._lower < self._upper)):
+            raise ValueError(f"objective 'joint_limits': limits need lower < upper, got "
+                             f"{self._lower.tolist()} and {self._upper.tolist()}")
+        self._n = int(num_reduced)
+
+    def __call__(self, zeta, support_forces=None):
+        w, g_joints = joint_limit_objective(np.asarray(zeta)[self._pos], self._lower,
+                                            self._upper)
+        g = np.zeros(self._n)
+        g[self._red] = g_joints
+        return w, g
+
+    def margin(self, zeta, w, support_forces=None):
+        q = np.asarray(zeta)[self._pos]
+        half = 0.5 * (self._upper - self._lower)
+        return float(np.clip(1.0 - np.max(np.abs(q - 0.5 * (self._lower + self._upper)) / half),
+                             0.0, 1.0))
+
+
+class ObstacleDistance:
+    """min distance between critical points (callable ζ → (points (k, d),
+    Jacobians (k, d, n))) and point obstacles (o, d)."""
+
+    name = "obstacle_distance"
+    needs_support_forces = False
+
+    def __init__(self, critical_points, obstacles, d_safe):
+        self._points = critical_points
+        self._obstacles = np.atleast_2d(np.asarray(obstacles, dtype=float))
+        if self._obstacles.size == 0:
+            raise ValueError("objective 'obstacle_distance': no obstacles given")
+        if not d_safe > 0.0:
+            raise ValueError(f"objective 'obstacle_distance': d_safe = {d_safe} is not positive")
+        self.d_safe = float(d_safe)
+
+    def __call__(self, zeta, support_forces=None):
+        P, JP = self._points(zeta)
+        return obstacle_distance_objective(np.asarray(P, dtype=float),
+                                           np.asarray(JP, dtype=float), self._obstacles)
+
+    def margin(self, zeta, w, support_forces=None):
+        return min(max(w, 0.0) / self.d_safe, 1.0)
+
+
+class TipOver:
+    """The w2 hook: value(N) and gradient(ζ) come from the plant (module doc)."""
+
+    name = "tip_over"
+    needs_support_forces = True
+
+    def __init__(self, value, gradient):
+        self._value, self._gradient = value, gradient
+
+    def __call__(self, zeta, support_forces=None):
+        if support_forces is None:
+            raise ValueError("objective 'tip_over' needs the support forces N")
+        return float(self._value(support_forces)), np.asarray(self._gradient(zeta), dtype=float)
+
+    def margin(self, zeta, w, support_forces=None):
+        return tip_over_margin(support_forces)
+
+
+# --------------------------------------------------------------------------------------
+# Registry
+
+@dc.dataclass
+class ObjectiveSpec:
+    """One entry of a scenario's list of secondary objectives."""
+
+    # A key of OBJECTIVES.
+    name: str = ""
+    # Its parameters (manipulability: w1_safe; obstacle_distance: d_safe).
+    params: dict[str, float] = dc.field(default_factory=dict)
+
+
+@dc.dataclass
+class ObjectiveModel:
+    """What the robot provides to build the objectives (unused fields may stay None)."""
+
+    # n, the number of reduced speeds.
+    num_reduced: int
+    # ζ → (x (m,), J (m, n)), the main task and its reduced Jacobian.
+    kinematics: Optional[Callable] = None
+    # ζ → S̄ (nζ, n) with ζ̇ = S̄ q̇ (None: the identity, nζ = n).
+    tangent: Optional[Callable] = None
+    # ζ → ∂J/∂q (n, m, n), exact, if the robot has it (else central differences).
+    jacobian_derivatives: Optional[Callable] = None
+    # Joints of the joint-limit objective: indices in ζ, in q̇, and their limits.
+    joint_position_indices: list = dc.field(default_factory=list)
+    joint_reduced_indices: list = dc.field(default_factory=list)
+    joint_lower: list = dc.field(default_factory=list)
+    joint_upper: list = dc.field(default_factory=list)
+    # ζ → (points (k, d), Jacobians (k, d, n)) of the critical points.
+    critical_points: Optional[Callable] = None
+    # Point obstacles (o, d).
+    obstacles: list = dc.field(default_factory=list)
+    # The tip-over hook (plant side): N → w2 and ζ → ∂w2/∂q (n,).
+    tip_over_value: Optional[Callable] = None
+    tip_over_gradient: Optional[Callable] = None
+
+
+def _make_manipulability(model, w1_safe):
+    if model.kinematics is None:
+        raise ValueError("objective 'manipulability' needs ObjectiveModel.kinematics")
+    return Manipulability(model.kinematics, w1_safe, model.tangent, model.jacobian_derivatives)
+
+
+def _make_tip_over(model):
+    if model.tip_over_value is None or model.tip_over_gradient is None:
+        raise ValueError("objective 'tip_over' needs the plant's ObjectiveModel.tip_over_value "
+                         "(N → w2) and tip_over_gradient (quasi-static, ζ → ∂w2/∂q); "
+                         "they are not provided")
+    return TipOver(model.tip_over_value, model.tip_over_gradient)
+
+
+def _make_joint_limits(model):
+    return JointLimits(model.joint_position_indices, model.joint_reduced_indices,
+                       model.joint_lower, model.joint_upper, model.num_reduced)
+
+
+def _make_obstacle_distance(model, d_safe):
+    if model.critical_points is None:
+        raise ValueError("objective 'obstacle_distance' needs ObjectiveModel.critical_points")
+    return ObstacleDistance(model.critical_points, model.obstacles, d_safe)
+
+
+# name → factory(model, **params); required parameters are the factory's keywords.
+OBJECTIVES = {
+    "manipulability": _make_manipulability,
+    "tip_over": _make_tip_over,
+    "joint_limits": _make_joint_limits,
+    "obstacle_distance": _make_obstacle_distance,
+}
+
+
+def build_objectives(specs, model):
+    """The objectives listed in specs (names or ObjectiveSpec), in that order."""
+    objectives = []
+    for k, spec in enumerate(specs):
+        if isinstance(spec, str):
+            spec = ObjectiveSpec(name=spec)
+        if spec.name not in OBJECTIVES:
+            raise ValueError(f"secondary objective {k + 1}: unknown name {spec.name!r}; "
+                             f"expected one of {sorted(OBJECTIVES)}")
+        factory = OBJECTIVES[spec.name]
+        wanted = [p for p in inspect.signature(factory).parameters if p != "model"]
+        unknown = sorted(set(spec.params) - set(wanted))
+        missing = [p for p in wanted if p not in spec.params]
+        if unknown or missing:
+            raise ValueError(f"secondary objective {k + 1} ({spec.name!r}): parameters "
+                             f"{sorted(spec.params)} do not match the expected {wanted}")
+        objectives.append(factory(model, **spec.params))
+    return ObjectiveSet(objectives, model.num_reduced)
+
+
+class ObjectiveSet:
+    """The ordered objectives of a scenario, evaluated together."""
+
+    def __init__(self, objectives, num_reduced):
+        self.objectives = list(objectives)
+        self.names = [o.name for o in self.objectives]
+        self.num_reduced = int(num_reduced)
+        self.needs_support_forces = any(o.needs_support_forces for o in self.objectives)
+
+    def __len__(self):
+        return len(self.objectives)
+
+    def evaluate(self, zeta, support_forces=None):
+        """w (n_s,), ∂w/∂q (n_s, n), safety margins u (n_s,)."""
+        n_s = len(self.objectives)
+        w, G, u = np.empty(n_s), np.empty((n_s, self.num_reduced)), np.empty(n_s)
+        for i, objective in enumerate(self.objectives):
+            w[i], G[i] = objective(zeta, support_forces)
+            u[i] = objective.margin(zeta, w[i], support_forces)
+        return w, G, u
+
+
+class SecondaryObjectives(LeafSystem):
+    """Values, gradients and safety margins of a scenario's secondary objectives.
+
+    Args:
+        objectives: an ObjectiveSet (`build_objectives`).
+        num_positions: nζ; ``plant_state`` is [ζ (nζ); v (nv)].
+        num_velocities: nv (default nζ).
+        num_supports: size of ``support_forces`` (default 3: N_L, N_R, N_C).
+
+    .. pydrake_system::
+
+        name: SecondaryObjectives
+        input_ports:
+        - plant_state
+        - support_forces (needed only by tip_over)
+        output_ports:
+        - objectives
+        - objective_gradients
+        - safety_margins
+
+    ``objectives`` w (n_s), ``objective_gradients`` ∂w_i/∂q row-major (n_s n),
+    ``safety_margins`` u (n_s); direct feedthrough.
+    """
+
+    def __init__(self, objectives, num_positions, num_velocities=None, num_supports=3):
+        super().__init__()
+        self._objectives = objectives
+        nv = num_positions if num_velocities is None else num_velocities
+        self._nq = int(num_positions)
+        n_s, n = len(objectives), objectives.num_reduced
+        self._state_port = self.DeclareVectorInputPort("plant_state", self._nq + nv)
+        self._support_port = self.DeclareVectorInputPort("support_forces", num_supports)
+        self._cache = self.DeclareCacheEntry(
+            "objectives", ValueProducer(allocate=AbstractValue.Make(()).Clone,
+                                        calc=self._calc),
+            {self.all_input_ports_ticket()})
+        for i, (name, size) in enumerate((("objectives", n_s), ("objective_gradients", n_s * n),
+                                          ("safety_margins", n_s))):
+            self.DeclareVectorOutputPort(name, size, self._output(i), {self._cache.ticket()})
+
+    def _calc(self, context, abstract_value):
+        zeta = self._state_port.Eval(context)[:self._nq]
+        N = self._support_port.Eval(context) if self._objectives.needs_support_forces else None
+        w, G, u = self._objectives.evaluate(zeta, N)
+        abstract_value.set_value((w, G.ravel(), u))
+
+    def _output(self, i):
+        def calc(context, output):
+            output.set_value(self._cache.Eval(context)[i])
+        return calc
