@@ -1,0 +1,72 @@
+"""Desired end-effector path of the mobile manipulator (seed 000, Sec. IV; ours).
+
+The paper shows a "sine-like spatial trajectory" with p_z between 0.4 and 0.8 m
+but does not give it; the spec's reconstruction is
+
+    p_d(t) = p_0 + [v t, A_y sin(ω_y t), A_z sin(ω_z t)],
+
+with v = 0.25 m/s, A_y = 1.0 m, ω_y = π/10 rad/s, A_z = 0.15 m, ω_z = π/5 rad/s
+and p_0 = (0.95, 0, 0.60) m (the end effector's position with every joint at
+zero), in the world frame. Its derivatives are exact.
+"""
+
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+PAPER_START = (0.95, 0.0, 0.60)
+
+
+def end_effector_path(t, p0=PAPER_START, speed=0.25, amplitude_y=1.0, rate_y=math.pi / 10,
+                      amplitude_z=0.15, rate_z=math.pi / 5):
+    """(p_d, ṗ_d, p̈_d) at time t (s), as the rows of a (3, 3) array."""
+    sy, cy = math.sin(rate_y * t), math.cos(rate_y * t)
+    sz, cz = math.sin(rate_z * t), math.cos(rate_z * t)
+    return np.array([
+        [p0[0] + speed * t, p0[1] + amplitude_y * sy, p0[2] + amplitude_z * sz],
+        [speed, amplitude_y * rate_y * cy, amplitude_z * rate_z * cz],
+        [0.0, -amplitude_y * rate_y ** 2 * sy, -amplitude_z * rate_z ** 2 * sz],
+    ])
+
+
+class EndEffectorTrajectory(LeafSystem):
+    """Source of the desired end-effector position and its two derivatives.
+
+    Args:
+        p0: start point p_0 (m).
+        speed: forward speed v along x (m/s).
+        amplitude_y, rate_y: lateral sine A_y (m), ω_y (rad/s).
+        amplitude_z, rate_z: vertical sine A_z (m), ω_z (rad/s).
+
+    .. pydrake_system::
+
+        name: EndEffectorTrajectory
+        output_ports:
+        - x_d
+        - xdot_d
+        - xddot_d
+    """
+
+    def __init__(self, p0=PAPER_START, speed=0.25, amplitude_y=1.0, rate_y=math.pi / 10,
+                 amplitude_z=0.15, rate_z=math.pi / 5):
+        super().__init__()
+        p0 = tuple(float(c) for c in p0)
+        if len(p0) != 3:
+            raise ValueError(f"end-effector trajectory: p0 needs 3 entries, got {len(p0)}")
+        self._args = (p0, float(speed), float(amplitude_y), float(rate_y), float(amplitude_z),
+                      float(rate_z))
+        self._cache = self.DeclareCacheEntry(
+            "path", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_path),
+            {self.time_ticket()})
+        for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
+            self.DeclareVectorOutputPort(name, 3, self._output(i), {self._cache.ticket()})
+
+    def _calc_path(self, context, abstract_value):
+        abstract_value.set_value(end_effector_path(context.get_time(), *self._args))
+
+    def _output(self, i):
+        def calc(context, output):
+            output.set_value(self._cache.Eval(context)[i])
+        return calc
