@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
+from diagrams.mobile import BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, plot_mobile_open_loop
 from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_paths
 from diagrams.plots import plot_planar
 from diagrams.scenario_io import load_scenario, with_duration
@@ -25,6 +26,7 @@ class ScenarioKind:
 
 KINDS = {
     "planar": ScenarioKind(PlanarScenario, BuildPlanarDiagram, plot_planar, planar_paths),
+    "mobile_open_loop": ScenarioKind(MobileOpenLoopScenario, BuildMobileOpenLoopDiagram, plot_mobile_open_loop),
 }
 
 

@@ -1,0 +1,192 @@
+"""A simple joint-space controller for the mobile manipulator's open-loop runs.
+
+Wheels: speed tracking of a smooth drive profile (forward speed v_d and yaw
+rate ω_d of the platform, no pose feedback),
+
+    φ̇_Ld = (v_d − b ω_d) / r,   φ̇_Rd = (v_d + b ω_d) / r,   τ_w = K_w (φ̇_wd − φ̇_w);
+
+arm: PD about a swing reference plus gravity compensation,
+
+    q_d = s(t) a ⊙ sin(2π f (t − t_on)),   τ_a = −τ_g,a(ζ) + K_P (q_d − q_a) + K_D (q̇_d − q̇_a),
+
+with s(t) a C¹ window (0 before t_on, raised-cosine ramps up and down, 0
+after t_off plus the down ramp) that shapes both v_d, ω_d and the swing
+amplitude. Before t_on, with the robot at rest at q_a = 0, the wheel torques
+are zero and the arm torque is exactly the gravity compensation: the robot is
+in static equilibrium. Torques are saturated at the actuators' effort limits.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from pydrake.systems.framework import LeafSystem
+
+from systems.mobile_manipulator import NUM_POSITIONS, REFERENCE_ROBOT
+
+
+@dataclass(frozen=True)
+class DriveAndSwing:
+    """The open-loop profile, SI units."""
+
+    # t_on: the window opens (s); before it the robot is held at rest.
+    start_time: float = 1.0
+    # Duration of the raised-cosine ramp up (s).
+    ramp_time: float = 1.5
+    # t_off: the ramp down starts (s).
+    stop_time: float = 7.5
+    # Duration of the ramp down (s); a short one is a hard stop.
+    stop_ramp_time: float = 1.5
+    # Platform forward speed v_d (m/s) and yaw rate ω_d (rad/s) inside the window.
+    forward_speed: float = 0.5
+    yaw_rate: float = 0.4
+    # Arm swing amplitude a (rad, one per joint) and frequency f (Hz).
+    arm_amplitude: tuple = (0.8, 0.4, -0.6)
+    arm_frequency: float = 0.2
+
+
+def profile_array(profile):
+    """The profile as the kernel's parameter array: [t_on, T_up, t_off,
+    T_down, v_d, ω_d, f, a1, a2, a3]."""
+    p = profile
+    return np.array([p.start_time, p.ramp_time, p.stop_time, p.stop_ramp_time,
+                     p.forward_speed, p.yaw_rate, p.arm_frequency, *p.arm_amplitude], dtype=float)
+
+
+@njit(cache=True)
+def smooth_window(t, p):
+    """(s, ṡ): the C¹ window at time t (s) for a profile array p."""
+    t_on, t_up, t_off, t_down = p[0], p[1], p[2], p[3]
+    if t <= t_on or t >= t_off + t_down:
+        return 0.0, 0.0
+    if t < t_on + t_up:
+        u = (t - t_on) / t_up
+        s = 0.5 * (1.0 - math.cos(math.pi * u))
+        sd = 0.5 * math.pi / t_up * math.sin(math.pi * u)
+    else:
+        s, sd = 1.0, 0.0
+    if t > t_off:
+        u = (t - t_off) / t_down
+        g = 0.5 * (1.0 + math.cos(math.pi * u))
+        gd = -0.5 * math.pi / t_down * math.sin(math.pi * u)
+        s, sd = s * g, sd * g + s * gd
+    return s, sd
+
+
+@njit(cache=True)
+def drive_and_swing_reference(t, p, r, b, wheel_rates, q_d, qd_d):
+    """Desired [φ̇_L, φ̇_R] (rad/s), arm q_d (rad) and q̇_d (rad/s) at time t."""
+    s, sd = smooth_window(t, p)
+    v, w = s * p[4], s * p[5]
+    wheel_rates[0] = (v - b * w) / r
+    wheel_rates[1] = (v + b * w) / r
+    omega = 2.0 * math.pi * p[6]
+    phase = omega * (t - p[0])
+    sn, cs = math.sin(phase), math.cos(phase)
+    for i in range(3):
+        a = p[7 + i]
+        q_d[i] = s * a * sn
+        qd_d[i] = a * (sd * sn + s * omega * cs)
+
+
+@njit(cache=True)
+def joint_space_control(t, x, gravity, p, gains, limits, r, b, tau, error):
+    """τ (5) and arm error q_a − q_d (3) into tau and error.
+
+    Args:
+        x: plant state [ζ; ζ̇] (16); gravity: τ_g(ζ) (8).
+        p: profile array (see profile_array); gains: [K_w, K_P (3), K_D (3)];
+        limits: effort limits (5).
+    """
+    n = 8
+    wheel_rates = np.empty(2)
+    q_d = np.empty(3)
+    qd_d = np.empty(3)
+    drive_and_swing_reference(t, p, r, b, wheel_rates, q_d, qd_d)
+    for i in range(2):
+        tau[i] = gains[0] * (wheel_rates[i] - x[n + 3 + i])
+    for i in range(3):
+        e = x[5 + i] - q_d[i]
+        error[i] = e
+        tau[2 + i] = -gravity[5 + i] - gains[1 + i] * e + gains[4 + i] * (qd_d[i] - x[n + 5 + i])
+    for i in range(5):
+        tau[i] = min(max(tau[i], -limits[i]), limits[i])
+
+
+def wheel_rate_reference(t, profile, r, b):
+    """Desired [φ̇_L, φ̇_R] (rad/s) at time t."""
+    out = np.empty(2)
+    drive_and_swing_reference(t, profile_array(profile), r, b, out, np.empty(3), np.empty(3))
+    return out
+
+
+def arm_reference(t, profile):
+    """(q_d, q̇_d) of the arm (rad, rad/s) at time t."""
+    q_d, qd_d = np.empty(3), np.empty(3)
+    drive_and_swing_reference(t, profile_array(profile), 1.0, 1.0, np.empty(2), q_d, qd_d)
+    return q_d, qd_d
+
+
+class MobileJointSpaceController(LeafSystem):
+    """Wheel-speed tracking of a drive profile and PD + gravity compensation
+    of an arm swing (discrete, zero-order hold).
+
+    Args:
+        plant: the finalized plant of the robot (this system keeps its own
+            context of it, for the gravity compensation).
+        profile: DriveAndSwing.
+        wheel_gain: K_w (N m s/rad).
+        arm_kp, arm_kd: diagonals of K_P (N m/rad) and K_D (N m s/rad).
+        control_period: h (s).
+        params: robot data (r, b); the effort limits are the plant's actuators'.
+
+    .. pydrake_system::
+
+        name: MobileJointSpaceController
+        input_ports:
+        - plant_state
+        output_ports:
+        - actuation
+        - arm_joint_error
+
+    ``plant_state`` is [ζ; ζ̇] (16); ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3]
+    (N m); ``arm_joint_error`` q_a − q_d (3, rad) at the last update.
+    """
+
+    def __init__(self, plant, profile, wheel_gain, arm_kp, arm_kd, control_period,
+                 params=REFERENCE_ROBOT):
+        super().__init__()
+        self._plant = plant
+        self._plant_context = plant.CreateDefaultContext()
+        self._profile = profile
+        self._p = profile_array(profile)
+        self._r, self._b = float(params.wheel_radius), float(params.half_track)
+        self._gains = np.array([float(wheel_gain), *np.asarray(arm_kp, float),
+                                *np.asarray(arm_kd, float)])
+        if self._gains.shape != (7,):
+            raise ValueError("arm_kp and arm_kd must have 3 entries each")
+        self._limit = np.array([plant.get_joint_actuator(i).effort_limit()
+                                for i in plant.GetJointActuatorIndices()])
+        n = NUM_POSITIONS
+        self._n = n
+        self._state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self._tau_index = self.DeclareDiscreteState(5)
+        self._error_index = self.DeclareDiscreteState(3)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, control_period, self._update)
+        self.DeclareStateOutputPort("actuation", self._tau_index)
+        self.DeclareStateOutputPort("arm_joint_error", self._error_index)
+
+    def control(self, t, x):
+        """(τ (5), q_a − q_d (3)) at time t and plant state x."""
+        self._plant.SetPositions(self._plant_context, x[:NUM_POSITIONS])
+        tau, error = np.empty(5), np.empty(3)
+        joint_space_control(t, x, self._plant.CalcGravityGeneralizedForces(self._plant_context),
+                            self._p, self._gains, self._limit, self._r, self._b, tau, error)
+        return tau, error
+
+    def _update(self, context, discrete_state):
+        tau, error = self.control(context.get_time(), self._state_port.Eval(context))
+        discrete_state.set_value(self._tau_index, tau)
+        discrete_state.set_value(self._error_index, error)
