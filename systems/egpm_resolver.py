@@ -34,6 +34,14 @@ meaningless. The default closes it (ours):
 ``null_space_continuity="raw_svd"`` keeps the paper's reading (Z = the SVD's
 rows, unaligned, every step), to show the difference.
 
+Cost: the per-step kernel (`egpm_step`) does not need the SVD in the aligned
+mode. R Z_svd is the same matrix as the polar factor of the previous basis
+projected onto the new null space, Z_prev (I − J^† J), which two
+Newton–Schulz steps give to round-off (`transport_null_basis`; 0.9 µs
+against 8 µs for the two LAPACK SVDs). The SVD is used by the raw option, by
+the first assignment and as the fallback if the iteration does not converge.
+The tests check the kernel against `procrustes_align` on the SVD basis.
+
 Integration (ours): x_s and x_sd by the trapezoidal rule over the control
 period h, from x_s(0) = x_sd(0) = 0; ẍ_sd by the backward difference
 (ẋ_sd(t_k) − ẋ_sd(t_{k−1}))/h, 0 at t = 0. J^† comes from the same SVD, with
@@ -46,6 +54,8 @@ import numpy as np
 from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+
+from systems.small_linalg import damped_right_pinv
 
 NULL_SPACE_CONTINUITY = ("procrustes", "raw_svd")
 
@@ -218,6 +228,58 @@ def align_into(Z_raw, Z_prev, Z):
 
 
 @njit(cache=True)
+def transport_null_basis(J, Z_prev, Z, J_pinv):
+    """The Procrustes-aligned null basis without an SVD of J; J_pinv ← J^†.
+
+    R Z_svd (R the polar factor of Z_prev Z_svdᵀ) equals the polar factor of
+    the projected previous basis A = Z_prev (I − J^† J): (A Aᵀ)^(−1/2) A. With
+    J^† = Jᵀ (J Jᵀ)⁻¹ from a Cholesky solve, A's singular values are the
+    cosines of the principal angles between the old and new null spaces, 1 −
+    O(dt²), and the Newton–Schulz iteration Z ← ½ (3I − Z Zᵀ) Z reaches the
+    polar factor to round-off in two steps. Returns False (Z undefined) if it
+    has not converged in 60 steps, e.g. when the null space turned by ~90°.
+    """
+    m, n = J.shape
+    p = n - m
+    damped_right_pinv(J, 0.0, J_pinv)
+    for a in range(p):  # A = Z_prev − (Z_prev J^†) J
+        for b in range(m):
+            s = 0.0
+            for k in range(n):
+                s += Z_prev[a, k] * J_pinv[k, b]
+            for k in range(n):
+                if b == 0:
+                    Z[a, k] = Z_prev[a, k]
+                Z[a, k] -= s * J[b, k]
+    G = np.empty((p, p))
+    T = np.empty((p, n))
+    last = False
+    for _ in range(60):
+        err = 0.0
+        for a in range(p):
+            for b in range(a + 1):
+                s = 0.0
+                for k in range(n):
+                    s += Z[a, k] * Z[b, k]
+                G[a, b] = s
+                G[b, a] = s
+                e = abs(s - 1.0) if a == b else abs(s)
+                if e > err:
+                    err = e
+        for a in range(p):  # T = ½ (3I − G) Z
+            for k in range(n):
+                s = 1.5 * Z[a, k]
+                for b in range(p):
+                    s -= 0.5 * G[a, b] * Z[b, k]
+                T[a, k] = s
+        Z[:, :] = T
+        if last:
+            return True
+        last = err < 4e-8  # one more step brings 1 − σ from ≤ 2e-8 to round-off
+    return False
+
+
+@njit(cache=True)
 def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, aligned, out):
     """One control step: null basis (aligned to the previous one, or raw),
     J_E, J_E^†, x_E, ẋ_E and the desired x_Ed, ẋ_Ed, ẍ_Ed, written into out.
@@ -242,9 +304,11 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, aligned
     Z = np.empty((p, n))
     J_pinv = np.empty((n, m))
     if aligned:
-        Z_raw = np.empty((p, n))
-        svd_null_basis_and_pinv(J, Z_raw, J_pinv)
-        align_into(Z_raw, prev[JE + m * n:JEp].reshape(p, n), Z)
+        Z_prev = prev[JE + m * n:JEp].reshape(p, n)
+        if not transport_null_basis(J, Z_prev, Z, J_pinv):
+            Z_raw = np.empty((p, n))
+            svd_null_basis_and_pinv(J, Z_raw, J_pinv)
+            align_into(Z_raw, Z_prev, Z)
     else:
         svd_null_basis_and_pinv(J, Z, J_pinv)
     out[0] = t
@@ -451,6 +515,8 @@ class EgpmResolver(LeafSystem):
             {self.all_input_ports_ticket(), self.time_ticket(), self.xd_ticket()})
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, control_period, self._update)
+        # The same update on request (CalcForcedDiscreteVariableUpdate), for tests and timing.
+        self.DeclareForcedDiscreteUpdateEvent(self._update)
         for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv",
                      "null_basis"):
             s = self._layout.slices[name]

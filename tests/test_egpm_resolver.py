@@ -5,14 +5,15 @@ the integrals x_s and x_sd, the ZOH timing, and a short closed-loop run."""
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Integrator, LogVectorOutput, Multiplexer
 from scipy.linalg import orthogonal_procrustes
 from scipy.stats import ortho_group
 
 from systems.egpm_resolver import (EgpmResolution, EgpmResolver, HeldLayout,
                                    deterministic_null_basis, egpm_step, extended_jacobian,
-                                   procrustes_align, split_blocks, svd_null_blocks)
+                                   procrustes_align, split_blocks, svd_null_blocks,
+                                   transport_null_basis)
 from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
 from systems.planar_arm import PlanarTaskKinematics
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
@@ -125,6 +126,40 @@ def test_procrustes_is_the_closest_basis():
     for seed in range(20):  # any other basis of the new null space is farther
         other = ortho_group.rvs(4, random_state=seed) @ Z
         assert np.linalg.norm(other - Z_prev) >= best
+
+
+def test_kernel_transport_equals_procrustes_on_svd_basis():
+    for m, n, sizes in SHAPES:
+        layout = HeldLayout(n, m)
+        offsets = np.cumsum([0, *sizes])
+        for scale in (1e-4, 1e-2, 0.3):
+            J = rng.normal(size=(m, n))
+            Z_prev = deterministic_null_basis(J, sizes)
+            prev = np.zeros(layout.size)
+            prev[1] = 1.0
+            prev[layout.slices["J_E"]] = np.vstack([J, Z_prev]).ravel()
+            J_new = J + scale * rng.normal(size=J.shape)
+            out = np.empty(layout.size)
+            egpm_step(prev, 0.0, np.zeros(m), J_new, *np.zeros((3, m)), np.zeros(n),
+                      np.zeros((len(sizes), n)), offsets, 1e-3, True, out)
+            expected = procrustes_align(np.vstack(svd_null_blocks(J_new, sizes)), Z_prev)
+            np.testing.assert_allclose(layout.unpack(out)["null_basis"], expected, atol=1e-12)
+
+
+def test_transport_falls_back_when_null_space_turns_away():
+    # The previous basis lies in the new row space: its projection is zero.
+    J = np.array([[1.0, 0, 0, 0, 0], [0, 1.0, 0, 0, 0], [0, 0, 1.0, 0, 0]])
+    Z_prev = np.eye(5)[:2]
+    Z, J_pinv = np.empty((2, 5)), np.empty((5, 3))
+    assert not transport_null_basis(J, Z_prev, Z, J_pinv)
+    layout = HeldLayout(5, 3)
+    prev = np.zeros(layout.size)
+    prev[1] = 1.0
+    prev[layout.slices["J_E"]] = np.vstack([J, Z_prev]).ravel()
+    out = np.empty(layout.size)
+    egpm_step(prev, 0.0, np.zeros(3), J, *np.zeros((3, 3)), np.zeros(5), np.zeros((2, 5)),
+              np.array([0, 1, 2]), 1e-3, True, out)
+    check_eq8(J, split_blocks(layout.unpack(out)["null_basis"], [1, 1]))
 
 
 def smooth_path(t):
