@@ -159,8 +159,12 @@ class MobileDiagram:
     systems: dict  # name → leaf system (wheel_constraints, support_forces, controller)
 
 
-def BuildMobileOpenLoopDiagram(scenario):
-    """Wires the plant, wheel constraints, support forces and the joint-space controller."""
+def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
+    """Wires the plant, wheel constraints, support forces and the joint-space
+    controller. Meshcat is not wired for the mobile runs yet (a later issue):
+    asking for it is refused with one line."""
+    if meshcat is not None:
+        raise ScenarioError(f"--meshcat is not available for kind '{scenario.kind}' yet")
     params = scenario.robot.parameters()
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
@@ -286,7 +290,7 @@ def plot_mobile_open_loop(arrays, meta, out_dir, stem):
             ax.plot(*np.vstack([tri, tri[:1]]).T, color="C1", lw=0.8)
             ax.plot(tri[:2, 0], tri[:2, 1], "ks", ms=3)
             ax.plot(tri[2, 0], tri[2, 1], "o", color="C1", ms=3)
-        ax.annotate(f"{t[k]:.0f} s", q[k, :2], fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.annotate(f"{t[k]:.1f} s", q[k, :2], fontsize=7, xytext=(3, 3), textcoords="offset points")
     for event in events:
         k = min(np.searchsorted(t, event["time"]), len(t) - 1)
         ax.plot(q[k, 0], q[k, 1], "rx", ms=8, label=f"{event['type']} ({event.get('wheel', '')})")

@@ -15,8 +15,15 @@ collinear (MobileManipulatorParameters.validate refuses that).
 
 The dynamic N comes from the plant's joint reaction forces (Drake's
 MultibodyPlant computes them for continuous plants too, from the current
-accelerations; so they include the inertial forces of arm and base and the
-wheel-constraint forces applied to the plant). The quasi-static N uses the
+accelerations — checked by experiment with pydrake 1.51 and, in the tests,
+against a Newton–Euler sum over the bodies; so they include the inertial
+forces of arm and base and the wheel-constraint forces applied to the plant).
+The wheel constraints act through generalized forces Āᵀλ, i.e. on the planar
+joint (a force at O_m and a yaw moment) and as internal wheel-joint torques,
+not as forces at the contact points. Either way the external wrench they add
+is a horizontal force in the ground plane z = 0 (the height of O_m) plus a
+yaw moment, with no moment about horizontal axes through O_m, and the same
+generalized force; so the out-of-plane part, and hence N, is the same. The quasi-static N uses the
 centre of mass only, N_qs = C⁻¹ m g [1, y_c, −x_c]ᵀ; its gradient is what the
 tip-over objective's gradient may use.
 
@@ -212,8 +219,10 @@ def MakeLiftOffCheck(support_forces, period=0.0):
     Args:
         support_forces: the SupportForces system in the diagram.
         period: evaluate at most once per `period` of simulated time (s);
-            0 checks at every step. Evaluating N costs a forward-dynamics
-            solve, so a period trades detection delay for speed.
+            0 checks at every step. Evaluating N at the end of a step costs a
+            forward-dynamics solve with the wheel constraints (≈ 40 µs, about
+            a quarter of mm_open_loop's run time), so a period trades
+            detection delay for speed.
     """
     port = support_forces.GetOutputPort("support_forces")
     threshold = support_forces.lift_off_threshold
