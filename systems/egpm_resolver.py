@@ -44,8 +44,11 @@ The tests check the kernel against `procrustes_align` on the SVD basis.
 
 Integration (ours): x_s and x_sd by the trapezoidal rule over the control
 period h, from x_s(0) = x_sd(0) = 0; ẍ_sd by the backward difference
-(ẋ_sd(t_k) − ẋ_sd(t_{k−1}))/h, 0 at t = 0. J^† comes from the same SVD, with
-singular values below max(m, n) ε σ_1 dropped. If rank J < m the identities
+(ẋ_sd(t_k) − ẋ_sd(t_{k−1}))/h, 0 at t = 0. J^† is Jᵀ (J Jᵀ)⁻¹ by a Cholesky
+solve in the aligned mode (`small_linalg.damped_right_pinv`, which falls back
+to the SVD pseudo-inverse when J Jᵀ is not numerically positive definite) and
+comes from the SVD, singular values below max(m, n) ε σ_1 dropped, in the raw
+mode and at the first sample. If rank J < m the identities
 of Eq. 8 that involve J^† J no longer hold and J_E is singular; the resolver
 still runs (the paper's Eq. 7 adds a term for that case, which it does not use).
 """
@@ -392,19 +395,20 @@ class EgpmResolution:
         self._offsets = np.cumsum([0, *self.block_sizes]).astype(np.int64)
         self._h = float(control_period)
         self._aligned = null_space_continuity == "procrustes"
-        self._shape = None  # (m, n), checked on the first call
+        self._shapes = None  # the expected (x, J) shapes, set on the first call
 
     def _evaluate(self, zeta, n):
         x, J = self._kinematics(zeta)
         x = np.asarray(x, dtype=float)
         J = np.ascontiguousarray(J, dtype=float)
-        if self._shape is None:
+        if self._shapes is None:
             m = n - int(self._offsets[-1])
-            if J.shape != (m, n) or x.shape != (m,):
-                raise ValueError(f"kinematics returned x {x.shape} and J {J.shape}; expected "
-                                 f"({m},) and ({m}, {n}) (n = {n} reduced speeds, "
-                                 f"n − m = Σ block sizes = {self._offsets[-1]})")
-            self._shape = (m, n)
+            self._shapes = ((m,), (m, n))
+        if x.shape != self._shapes[0] or J.shape != self._shapes[1]:  # the kernels do not
+            m = self._shapes[0][0]                                     # check bounds
+            raise ValueError(f"kinematics returned x {x.shape} and J {J.shape}; expected "
+                             f"({m},) and ({m}, {n}) (n = {n} reduced speeds, "
+                             f"n − m = Σ block sizes = {self._offsets[-1]})")
         return x, J
 
     def initial(self, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s, directions=None):
