@@ -157,16 +157,17 @@ class MobileDiagram:
     info: dict  # data for the results file (robot data, static support forces)
     checks: list  # root context → None or an event dict (lift-off)
     systems: dict  # name → leaf system (wheel_constraints, support_forces, controller)
+    log_shapes: dict = dc.field(default_factory=dict)  # results key → per-sample shape
 
 
-def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
-    """Wires the plant, wheel constraints, support forces and the joint-space
-    controller. Meshcat is not wired for the mobile runs yet (a later issue):
-    asking for it is refused with one line."""
-    if meshcat is not None:
-        raise ScenarioError(f"--meshcat is not available for kind '{scenario.kind}' yet")
-    params = scenario.robot.parameters()
-    builder = DiagramBuilder()
+def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold):
+    """The robot's MultibodyPlant with its WheelConstraints and SupportForces,
+    wired to each other; the caller connects the actuation (to the plant's
+    actuation input and to wheel_constraints' actuation input).
+
+    Returns (plant, wheel_constraints, support_forces, robot parameters).
+    """
+    params = robot.parameters()
     plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
     plant.set_name("mobile_manipulator")
     AddMobileManipulator(plant, params)
@@ -175,30 +176,29 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
         params.check_against_plant(plant)
     except RobotDataError as e:
         raise ScenarioError(f"field 'robot.{e.field}' {e.detail}") from None
-
-    wheels = builder.AddNamedSystem(
-        "wheel_constraints", WheelConstraints(plant, params, scenario.drift_rate))
-    support = builder.AddNamedSystem(
-        "support_forces", SupportForces(plant, params, scenario.lift_off_threshold))
-    controller = builder.AddNamedSystem("joint_space_controller", MobileJointSpaceController(
-        plant, scenario.profile(), scenario.wheel_gain, scenario.arm_kp, scenario.arm_kd,
-        scenario.control_period, params))
-
+    wheels = builder.AddNamedSystem("wheel_constraints",
+                                    WheelConstraints(plant, params, drift_rate))
+    support = builder.AddNamedSystem("support_forces",
+                                     SupportForces(plant, params, lift_off_threshold))
     state = plant.get_state_output_port()
-    actuation = controller.GetOutputPort("actuation")
-    builder.Connect(state, controller.GetInputPort("plant_state"))
-    builder.Connect(actuation, plant.get_actuation_input_port())
     builder.Connect(state, wheels.GetInputPort("plant_state"))
-    builder.Connect(actuation, wheels.GetInputPort("actuation"))
     builder.Connect(wheels.GetOutputPort("constraint_force"),
                     plant.get_applied_generalized_force_input_port())
     builder.Connect(plant.get_reaction_forces_output_port(), support.GetInputPort("reaction_forces"))
+    return plant, wheels, support, params
 
-    period = scenario.log_period
-    loggers = {
-        "state": LogVectorOutput(state, builder, period),
+
+def ConnectActuation(builder, actuation, plant, wheels):
+    """The controller's actuation to the plant and to the wheel constraints."""
+    builder.Connect(actuation, plant.get_actuation_input_port())
+    builder.Connect(actuation, wheels.GetInputPort("actuation"))
+
+
+def mobile_loggers(builder, plant, wheels, support, actuation, period):
+    """Loggers of the signals every mobile run records (results keys)."""
+    return {
+        "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
         "tau": LogVectorOutput(actuation, builder, period),
-        "task_error": LogVectorOutput(controller.GetOutputPort("arm_joint_error"), builder, period),
         "support_forces": LogVectorOutput(support.GetOutputPort("support_forces"), builder, period),
         "tip_over_objective": LogVectorOutput(support.GetOutputPort("tip_over_objective"),
                                               builder, period),
@@ -206,18 +206,17 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
                                                builder, period),
         "multipliers": LogVectorOutput(wheels.GetOutputPort("multipliers"), builder, period),
     }
-    for name, logger in loggers.items():
-        logger.set_name(f"log_{name}")
-    diagram = builder.Build()
-    diagram.set_name("mobile_open_loop")
 
-    initial_state = np.zeros(plant.num_positions() + plant.num_velocities())
+
+def mobile_info(plant, params):
+    """Robot data for the results file, at rest at ζ = 0: contact points,
+    static support forces, weight, footprint, names."""
     context = plant.CreateDefaultContext()
-    plant.SetPositionsAndVelocities(context, initial_state)
+    plant.SetPositionsAndVelocities(context, np.zeros(plant.num_positions() + plant.num_velocities()))
     mass = plant.CalcTotalMass(context)
     com_W = plant.CalcCenterOfMassPositionInWorld(context)  # P = W at the initial pose
     C_inv = np.linalg.inv(support_matrix(params.contact_points))
-    info = {
+    return {
         "contact_points": params.contact_points,
         "static_support_forces": quasi_static_support_forces(com_W, mass, params.gravity, C_inv),
         "total_weight": np.array([mass * params.gravity]),
@@ -226,8 +225,36 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
         "half_track": np.array([params.half_track]),
         "wheel_names": list(WHEEL_NAMES),
         "position_names": plant.GetPositionNames(add_model_instance_prefix=False),
-        "task_error_meaning": "arm joint error q_a - q_d (rad)",
     }
+
+
+def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
+    """Wires the plant, wheel constraints, support forces and the joint-space
+    controller. Meshcat is not wired for the mobile runs yet (a later issue):
+    asking for it is refused with one line."""
+    if meshcat is not None:
+        raise ScenarioError(f"--meshcat is not available for kind '{scenario.kind}' yet")
+    builder = DiagramBuilder()
+    plant, wheels, support, params = AddMobilePlant(
+        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold)
+    controller = builder.AddNamedSystem("joint_space_controller", MobileJointSpaceController(
+        plant, scenario.profile(), scenario.wheel_gain, scenario.arm_kp, scenario.arm_kd,
+        scenario.control_period, params))
+    actuation = controller.GetOutputPort("actuation")
+    builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
+    ConnectActuation(builder, actuation, plant, wheels)
+
+    period = scenario.log_period
+    loggers = mobile_loggers(builder, plant, wheels, support, actuation, period)
+    loggers["task_error"] = LogVectorOutput(controller.GetOutputPort("arm_joint_error"),
+                                            builder, period)
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name("mobile_open_loop")
+    info = mobile_info(plant, params)
+    info["task_error_meaning"] = "arm joint error q_a - q_d (rad)"
+    initial_state = np.zeros(plant.num_positions() + plant.num_velocities())
     return MobileDiagram(diagram, plant, loggers, initial_state, info,
                          [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
                          {"wheel_constraints": wheels, "support_forces": support,

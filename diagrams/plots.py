@@ -9,14 +9,16 @@ import numpy as np  # noqa: E402
 PLANAR_ERROR_LABELS = ["$e_{1x}$ (m)", "$e_{1y}$ (m)", "$e_2$ (rad)", "$e_3$ (rad)"]
 
 
-def _save(fig, path):
+def save_figure(fig, path):
+    """Saves and closes a figure; returns its path."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
-def _mark_events(ax, meta):
+def mark_events(ax, meta):
+    """Dotted red lines at the run's events (divergence, lift-off)."""
     for event in meta.get("events", []):
         ax.axvline(event["time"], color="r", ls=":", lw=1)
 
@@ -36,29 +38,29 @@ def plot_planar(arrays, meta, out_dir, stem):
     ax.plot(t, e[:, 1], label=PLANAR_ERROR_LABELS[1])
     ax.set(xlabel="t (s)", ylabel="main-task error (m)", title=f"{stem}: main task")
     ax.legend(), ax.grid(alpha=0.3)
-    _mark_events(ax, meta)
-    paths.append(_save(fig, out_dir / f"{stem}_main_task_error.png"))
+    mark_events(ax, meta)
+    paths.append(save_figure(fig, out_dir / f"{stem}_main_task_error.png"))
 
     fig, ax = plt.subplots(figsize=(6, 3.2))
     for i in range(2, e.shape[1]):
         ax.plot(t, e[:, i], label=PLANAR_ERROR_LABELS[i] if i < 4 else f"$e_{i}$")
     ax.set(xlabel="t (s)", ylabel="sub-task error (rad)", title=f"{stem}: sub-tasks")
     ax.legend(), ax.grid(alpha=0.3)
-    _mark_events(ax, meta)
-    paths.append(_save(fig, out_dir / f"{stem}_subtask_errors.png"))
+    mark_events(ax, meta)
+    paths.append(save_figure(fig, out_dir / f"{stem}_subtask_errors.png"))
 
     fig, ax = plt.subplots(figsize=(6, 3.2))
     for j in range(arrays["tau"].shape[1]):
         ax.plot(t, arrays["tau"][:, j], label=f"$\\tau_{j + 1}$")
     ax.set(xlabel="t (s)", ylabel="torque (N m)", title=f"{stem}: joint torques")
     ax.legend(ncol=4), ax.grid(alpha=0.3)
-    paths.append(_save(fig, out_dir / f"{stem}_torques.png"))
+    paths.append(save_figure(fig, out_dir / f"{stem}_torques.png"))
 
     fig, ax = plt.subplots(figsize=(6, 3.2))
     ax.semilogy(t, np.maximum(arrays["lyapunov"][:, 0], 1e-300))
     ax.set(xlabel="t (s)", ylabel="V", title=f"{stem}: Lyapunov function")
     ax.grid(alpha=0.3, which="both")
-    paths.append(_save(fig, out_dir / f"{stem}_lyapunov.png"))
+    paths.append(save_figure(fig, out_dir / f"{stem}_lyapunov.png"))
 
     if "a_hat" in arrays:
         a_hat, a_true = arrays["a_hat"], arrays["a_true"]
@@ -70,7 +72,7 @@ def plot_planar(arrays, meta, out_dir, stem):
             ax.set_title(names[j], fontsize=9)
             ax.tick_params(labelsize=7)
         fig.suptitle(f"{stem}: parameter estimates (dashed: true value)")
-        paths.append(_save(fig, out_dir / f"{stem}_estimates.png"))
+        paths.append(save_figure(fig, out_dir / f"{stem}_estimates.png"))
 
     paths.append(_plot_planar_arm(arrays, out_dir, stem))
     return paths
@@ -90,4 +92,4 @@ def _plot_planar_arm(arrays, out_dir, stem, snapshots=9):
     ax.plot(joints[:, -1, 0], joints[:, -1, 1], "C3", lw=1.2, label="actual")
     ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal", title=f"{stem}: arm motion")
     ax.legend(), ax.grid(alpha=0.3)
-    return _save(fig, out_dir / f"{stem}_arm.png")
+    return save_figure(fig, out_dir / f"{stem}_arm.png")

@@ -6,6 +6,8 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.mobile import BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, plot_mobile_open_loop
+from diagrams.mobile_control import (BuildMobileControlDiagram, MobileControlScenario,
+                                     plot_mobile_control)
 from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_paths
 from diagrams.plots import plot_planar
 from diagrams.scenario_io import load_scenario, with_duration
@@ -26,7 +28,10 @@ class ScenarioKind:
 
 KINDS = {
     "planar": ScenarioKind(PlanarScenario, BuildPlanarDiagram, plot_planar, planar_paths),
-    "mobile_open_loop": ScenarioKind(MobileOpenLoopScenario, BuildMobileOpenLoopDiagram, plot_mobile_open_loop),
+    "mobile_open_loop": ScenarioKind(MobileOpenLoopScenario, BuildMobileOpenLoopDiagram,
+                                     plot_mobile_open_loop),
+    "mobile_control": ScenarioKind(MobileControlScenario, BuildMobileControlDiagram,
+                                   plot_mobile_control),
 }
 
 

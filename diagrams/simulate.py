@@ -146,18 +146,20 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
 
 
 def gather_logs(built, root_context):
-    """Results arrays from the loggers: t, and one (T, k) array per logger; a
-    logger named 'state' is split into q and v."""
+    """Results arrays from the loggers: t, and one (T, k) array per logger
+    (reshaped to (T, *shape) for keys in built.log_shapes); a logger named
+    'state' is split into q and v."""
     logs = {name: logger.FindLog(root_context) for name, logger in built.loggers.items()}
     T = min(log.num_samples() for log in logs.values())
     arrays = {"t": next(iter(logs.values())).sample_times()[:T].copy()}
     nq = built.plant.num_positions()
+    shapes = getattr(built, "log_shapes", {})
     for name, log in logs.items():
         data = log.data()[:, :T].T.copy()
         if name == "state":
             arrays["q"], arrays["v"] = data[:, :nq], data[:, nq:]
         else:
-            arrays[name] = data
+            arrays[name] = data.reshape((T, *shapes[name])) if name in shapes else data
     return arrays
 
 

@@ -321,6 +321,58 @@ def joint_damping(plant):
     return d
 
 
+@njit(cache=True)
+def arm_on_base_kinematics(zeta, geometry, x, J):
+    """End-effector position x (3) and reduced Jacobian J = ∂ẋ/∂q̇ (3×5) in
+    closed form, for a differential-drive base carrying a yaw–pitch–pitch arm
+    (the reference robot's structure).
+
+    geometry = [a_x, a_z, h1, l2, l3, r, b]: arm joint 1 at (a_x, 0, a_z) in P,
+    column h1 along z, upper arm l2 and forearm l3 along x at q = 0, wheel
+    radius r, half track b. With ψ = φ + q1, ρ = l2 cos q2 + l3 cos(q2 + q3):
+    x = [x_m + a_x cos φ + ρ cos ψ, y_m + a_x sin φ + ρ sin ψ,
+         a_z + h1 + l2 sin q2 + l3 sin(q2 + q3)].
+    """
+    a_x, a_z, h1, l2, l3, r, b = geometry[0], geometry[1], geometry[2], geometry[3], \
+        geometry[4], geometry[5], geometry[6]
+    phi, q1, q2, q3 = zeta[2], zeta[5], zeta[6], zeta[7]
+    psi = phi + q1
+    c, s, cp, sp = math.cos(phi), math.sin(phi), math.cos(psi), math.sin(psi)
+    s2, c23, s23 = math.sin(q2), math.cos(q2 + q3), math.sin(q2 + q3)
+    rho = l2 * math.cos(q2) + l3 * c23
+    sigma = l2 * s2 + l3 * s23  # −∂ρ/∂q2
+    x[0] = zeta[0] + a_x * c + rho * cp
+    x[1] = zeta[1] + a_x * s + rho * sp
+    x[2] = a_z + h1 + sigma
+    v, w = 0.5 * r, 0.5 * r / b  # platform speed and yaw rate per wheel rate
+    # ∂x/∂φ (with the arm's yaw ψ = φ + q1 following the platform)
+    dx_dphi = -a_x * s - rho * sp
+    dy_dphi = a_x * c + rho * cp
+    J[0, 0], J[1, 0], J[2, 0] = v * c - w * dx_dphi, v * s - w * dy_dphi, 0.0
+    J[0, 1], J[1, 1], J[2, 1] = v * c + w * dx_dphi, v * s + w * dy_dphi, 0.0
+    J[0, 2], J[1, 2], J[2, 2] = -rho * sp, rho * cp, 0.0
+    J[0, 3], J[1, 3], J[2, 3] = -sigma * cp, -sigma * sp, rho
+    J[0, 4], J[1, 4], J[2, 4] = -l3 * s23 * cp, -l3 * s23 * sp, l3 * c23
+
+
+class ClosedFormKinematics:
+    """ζ → (x, J) of the end effector by `arm_on_base_kinematics` (a few µs,
+    against about 10 µs from the plant), for the controllers' hot paths. It
+    is tested against the plant's kinematics for the reference robot."""
+
+    def __init__(self, params=REFERENCE_ROBOT):
+        if params.arm_base[1] != 0.0:
+            raise RobotDataError("arm_base", "must lie on the platform's x-z plane for the "
+                                 "closed-form kinematics")
+        self._geometry = np.array([params.arm_base[0], params.arm_base[2], *params.link_lengths,
+                                   params.wheel_radius, params.half_track])
+
+    def __call__(self, zeta):
+        x, J = np.empty(3), np.empty((3, NUM_REDUCED))
+        arm_on_base_kinematics(np.ascontiguousarray(zeta, dtype=float), self._geometry, x, J)
+        return x, J
+
+
 class MobileManipulatorModel:
     """The robot's plant with its own context: end-effector kinematics, the
     reduced Jacobian and the reduced dynamics at a given ζ (and q̇).

@@ -328,3 +328,14 @@ def test_robot_data_must_agree_with_the_urdf():
         dataclasses.replace(REFERENCE_ROBOT, wheel_radius=0.12).check_against_plant(plant)
     with pytest.raises(RobotDataError, match="^field 'half_track' disagrees with the URDF"):
         dataclasses.replace(REFERENCE_ROBOT, half_track=0.3).check_against_plant(plant)
+
+
+def test_closed_form_kinematics_matches_the_plant():
+    from systems.mobile_manipulator import ClosedFormKinematics, MobileManipulatorModel
+    model, closed_form = MobileManipulatorModel(), ClosedFormKinematics()
+    rng = np.random.default_rng(42)
+    for _ in range(10):
+        zeta = rng.uniform(-3, 3, size=8)
+        x, J = closed_form(zeta)
+        np.testing.assert_allclose(x, model.end_effector_position(zeta), atol=1e-14)
+        np.testing.assert_allclose(J, model.reduced_jacobian(zeta), atol=1e-14)

@@ -1,0 +1,354 @@
+"""The mobile manipulator under task-space control (seed 000, Sec. IV), as a
+Drake diagram: EGPM + fuzzy planner + RANNC, or the DLS-GPM baseline.
+
+  EndEffectorTrajectory ─► EgpmResolver ◄─ FuzzySelfMotionPlanner ◄─ SecondaryObjectives ◄─ SupportForces
+                               │ x_E … J_E                                  ▲ plant state        ▲ reaction forces
+                               ▼                                            │                    │
+                       AdaptiveNeuralController ──► MultibodyPlant ◄── WheelConstraints ─────────┘
+                       (or DlsGpmController, fed by EndEffectorTrajectory)
+
+`controller: rannc` or `controller: dls_gpm` swaps the controller (and the
+EGPM/planner chain that only RANNC uses); the objectives are logged in both.
+"""
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+
+from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRobotConfig,
+                             mobile_info, mobile_loggers, plot_mobile_open_loop)
+from diagrams.plots import mark_events, save_figure
+from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
+                                  require_nonnegative, require_positive)
+from systems.adaptive_neural_controller import AdaptiveNeuralController
+from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
+from systems.end_effector_trajectory import EndEffectorTrajectory
+from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
+from systems.mobile_manipulator import (ARM, NUM_REDUCED, WHEELS, ClosedFormKinematics,
+                                        MobileManipulatorModel)
+from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
+                                          build_objectives)
+from systems.support_forces import (MakeLiftOffCheck, quasi_static_support_force_gradient_of,
+                                    quasi_static_support_forces_of, tip_over_objective,
+                                    tip_over_objective_gradient)
+from systems.task_space_error import TaskSpaceError
+from systems.wheel_constraints import DEFAULT_DRIFT_RATE
+
+CONTROLLERS = ("rannc", "dls_gpm")
+# q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the plant's velocity vector ζ̇.
+REDUCED_SPEEDS = [WHEELS.start, WHEELS.start + 1, ARM.start, ARM.start + 1, ARM.start + 2]
+
+
+@dc.dataclass
+class EndEffectorPath:
+    """p_d(t) = p_0 + [v t, A_y sin(ω_y t), A_z sin(ω_z t)] (ours; the paper's
+    figure shows a "sine-like spatial trajectory")."""
+
+    # p_0 (m): the end effector's position with every joint at zero.
+    start: list[float] = dc.field(default_factory=lambda: [0.95, 0.0, 0.60])
+    # v (m/s).
+    speed: float = 0.25
+    # A_y (m), ω_y (rad/s).
+    amplitude_y: float = 1.0
+    rate_y: float = math.pi / 10
+    # A_z (m), ω_z (rad/s).
+    amplitude_z: float = 0.15
+    rate_z: float = math.pi / 5
+
+
+@dc.dataclass
+class RanncGains:
+    """Gains of the robust adaptive neural-network controller (paper Sec. IV)."""
+
+    # N_h, hidden units of each of the five networks.
+    num_hidden: int = 200
+    # Diagonals of Λ (1/s), K_P, K_I, K (robust sign term), five entries each.
+    Lambda: list[float] = dc.field(default_factory=lambda: [2.0] * 5)
+    K_P: list[float] = dc.field(default_factory=lambda: [25.0] * 5)
+    K_I: list[float] = dc.field(default_factory=lambda: [10.0] * 5)
+    K: list[float] = dc.field(default_factory=lambda: [10.0] * 5)
+    # Γ of Eq. 28, every weight and threshold.
+    gamma: float = 0.01
+    # Initial weights uniform in ±weight_scale, from this seed (ours: the paper
+    # says "small, random").
+    weight_scale: float = 0.05
+    seed: int = 0
+    # φ of a boundary layer replacing sgn(r) by a saturation (0: sgn, as printed).
+    boundary_layer: float = 0.0
+    # False freezes the weights (Eq. 28 off).
+    adapt: bool = True
+
+
+@dc.dataclass
+class DlsGains:
+    """Gains of the DLS model-based controller with classic GPM (Eqs. 32, 33)."""
+
+    # α, gradient-projection gain on ∂w2/∂q.
+    alpha: float = 0.1
+    # Diagonals of K_D (1/s) and K_P (1/s²).
+    K_D: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    K_P: list[float] = dc.field(default_factory=lambda: [25.0] * 3)
+    # δ, σ_min threshold of the damping, and λ_max.
+    delta: float = 0.05
+    lambda_max: float = 0.07
+    # K_N of our null-space velocity term (I − J^#J) K_N (q̇_dls − q̇); 0: the
+    # printed law.
+    K_N: float = 0.0
+
+
+@dc.dataclass
+class MobileControlScenario:
+    """A task-space run of the mobile manipulator, each field overridable."""
+
+    # Scenario family; selects this schema.
+    kind: str = "mobile_control"
+    # One line for the report.
+    description: str = ""
+    # Simulated time (s).
+    duration: float = 20.0
+    # Control period h (s) of resolver and controller.
+    control_period: float = 0.001
+    # Period of the signal loggers (s).
+    log_period: float = 0.01
+    # The robot.
+    robot: MobileRobotConfig = dc.field(default_factory=MobileRobotConfig)
+    # α, the wheel constraints' drift-correction rate (1/s).
+    drift_rate: float = DEFAULT_DRIFT_RATE
+    # Desired end-effector path.
+    path: EndEffectorPath = dc.field(default_factory=EndEffectorPath)
+    # "rannc" (EGPM + fuzzy planner + RANNC) or "dls_gpm" (the baseline).
+    controller: str = "rannc"
+    # Secondary objectives, in order (EGPM gives each one null direction):
+    # names from systems.secondary_objectives.OBJECTIVES with their parameters.
+    objectives: list[ObjectiveSpec] = dc.field(default_factory=lambda: [
+        ObjectiveSpec("manipulability", {"w1_safe": 0.1}), ObjectiveSpec("tip_over", {})])
+    # EGPM null-space blocks: "procrustes" (continuous, ours) or "raw_svd" (paper).
+    null_space_continuity: str = "procrustes"
+    # a_si, the fuzzy planner's task weights (paper: 0.5, 0.5).
+    planner_weights: list[float] = dc.field(default_factory=lambda: [0.5, 0.5])
+    rannc: RanncGains = dc.field(default_factory=RanncGains)
+    dls: DlsGains = dc.field(default_factory=DlsGains)
+    # A normal force below this (N) is a lift-off; the run stops there.
+    lift_off_threshold: float = 0.0
+    # Lift-off check period (s of simulated time); 0 checks every step.
+    lift_off_check_period: float = 0.0
+    # A run whose joint speed exceeds this (rad/s), or turns non-finite, stops.
+    max_joint_speed: float = 50.0
+    # Integrator and accuracy of the continuous plant.
+    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
+
+    def validate(self):
+        require_positive("duration", self.duration)
+        require_positive("control_period", self.control_period)
+        require_positive("log_period", self.log_period)
+        self.robot.parameters()
+        require_nonnegative("drift_rate", self.drift_rate)
+        require_length("path.start", self.path.start, 3)
+        require_choice("controller", self.controller, CONTROLLERS)
+        if len(self.objectives) != NUM_REDUCED - 3:
+            raise ScenarioError(f"field 'objectives' must list {NUM_REDUCED - 3} objectives "
+                                f"(one per null direction), got {len(self.objectives)}")
+        require_choice("null_space_continuity", self.null_space_continuity,
+                       NULL_SPACE_CONTINUITY)
+        require_length("planner_weights", self.planner_weights, len(self.objectives))
+        require_positive("planner_weights", self.planner_weights)
+        g = self.rannc
+        require_positive("rannc.num_hidden", g.num_hidden)
+        for name in ("Lambda", "K_P", "K_I", "K"):
+            require_length(f"rannc.{name}", getattr(g, name), NUM_REDUCED)
+            require_positive(f"rannc.{name}", getattr(g, name))
+        require_positive("rannc.gamma", g.gamma)
+        require_positive("rannc.weight_scale", g.weight_scale)
+        require_nonnegative("rannc.boundary_layer", g.boundary_layer)
+        d = self.dls
+        require_nonnegative("dls.alpha", d.alpha)
+        for name in ("K_D", "K_P"):
+            require_length(f"dls.{name}", getattr(d, name), 3)
+            require_positive(f"dls.{name}", getattr(d, name))
+        require_positive("dls.delta", d.delta)
+        require_nonnegative("dls.lambda_max", d.lambda_max)
+        require_nonnegative("dls.K_N", d.K_N)
+        require_nonnegative("lift_off_check_period", self.lift_off_check_period)
+        require_positive("max_joint_speed", self.max_joint_speed)
+        require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
+        require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
+
+
+def objective_model(model, kinematics):
+    """The robot's callables for the secondary objectives: closed-form
+    kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
+    from the quasi-static centre-of-mass model)."""
+    def tip_over_gradient(zeta):
+        return tip_over_objective_gradient(quasi_static_support_forces_of(model, zeta),
+                                           quasi_static_support_force_gradient_of(model, zeta))
+    params = model.params
+    return ObjectiveModel(
+        num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
+        joint_position_indices=list(range(ARM.start, ARM.stop)),
+        joint_reduced_indices=[2, 3, 4],
+        joint_lower=list(params.arm_lower_limits), joint_upper=list(params.arm_upper_limits),
+        tip_over_value=tip_over_objective, tip_over_gradient=tip_over_gradient)
+
+
+def BuildMobileControlDiagram(scenario, meshcat=None):
+    """Wires the scenario's controller to the plant, wheel constraints and
+    support forces, with the objectives, errors and constraint residual logged."""
+    if meshcat is not None:
+        raise ScenarioError(f"--meshcat is not available for kind '{scenario.kind}' yet")
+    builder = DiagramBuilder()
+    plant, wheels, support, params = AddMobilePlant(
+        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold)
+    state = plant.get_state_output_port()
+    model = MobileManipulatorModel(params)
+    kinematics = ClosedFormKinematics(params)
+    h = scenario.control_period
+    p = scenario.path
+    trajectory = builder.AddNamedSystem("end_effector_trajectory", EndEffectorTrajectory(
+        p0=tuple(p.start), speed=p.speed, amplitude_y=p.amplitude_y, rate_y=p.rate_y,
+        amplitude_z=p.amplitude_z, rate_z=p.rate_z))
+    try:
+        objective_set = build_objectives(scenario.objectives, objective_model(model, kinematics))
+    except ValueError as e:
+        raise ScenarioError(f"field 'objectives': {e}") from None
+    objectives = builder.AddNamedSystem("secondary_objectives", SecondaryObjectives(
+        objective_set, plant.num_positions(), plant.num_velocities()))
+    builder.Connect(state, objectives.GetInputPort("plant_state"))
+    builder.Connect(support.GetOutputPort("support_forces"),
+                    objectives.GetInputPort("support_forces"))
+    errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(model, REDUCED_SPEEDS))
+    builder.Connect(state, errors.GetInputPort("plant_state"))
+    for name in ("x_d", "xdot_d"):
+        builder.Connect(trajectory.GetOutputPort(name), errors.GetInputPort(name))
+
+    extra_logs = {}
+    if scenario.controller == "rannc":
+        speeds = np.zeros((NUM_REDUCED, plant.num_positions() + plant.num_velocities()))
+        speeds[np.arange(NUM_REDUCED), plant.num_positions() + np.array(REDUCED_SPEEDS)] = 1.0
+        select = builder.AddNamedSystem("reduced_speeds", MatrixGain(speeds))
+        builder.Connect(state, select.get_input_port())
+        limits = np.asarray(params.speed_limits, float)
+        planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
+            scenario.planner_weights, -limits, limits))
+        builder.Connect(objectives.GetOutputPort("safety_margins"),
+                        planner.GetInputPort("safety_margins"))
+        builder.Connect(objectives.GetOutputPort("objective_gradients"),
+                        planner.GetInputPort("objective_gradients"))
+        builder.Connect(select.get_output_port(), planner.GetInputPort("joint_speeds"))
+        resolver = builder.AddNamedSystem("egpm_resolver", EgpmResolver(
+            kinematics, [1] * len(scenario.objectives), plant.num_positions(),
+            plant.num_velocities(), REDUCED_SPEEDS, h, scenario.null_space_continuity))
+        builder.Connect(state, resolver.GetInputPort("plant_state"))
+        for name in ("x_d", "xdot_d", "xddot_d"):
+            builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
+        builder.Connect(planner.GetOutputPort("self_motion_velocities"),
+                        resolver.GetInputPort("self_motion_velocities"))
+        builder.Connect(objectives.GetOutputPort("objective_gradients"),
+                        resolver.GetInputPort("objective_gradients"))
+        g = scenario.rannc
+        controller = builder.AddNamedSystem("rannc", AdaptiveNeuralController(
+            plant.num_positions(), REDUCED_SPEEDS, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
+            g.gamma, g.weight_scale, g.seed, h, boundary_layer=g.boundary_layer,
+            adapt=g.adapt))
+        builder.Connect(state, controller.GetInputPort("plant_state"))
+        for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
+            builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
+        extra_logs = {
+            "null_basis": resolver.GetOutputPort("null_basis"),
+            "x_E": resolver.GetOutputPort("x_E"),
+            "x_Ed": resolver.GetOutputPort("x_Ed"),
+            "self_motion_velocities": planner.GetOutputPort("self_motion_velocities"),
+            "rule_activations": planner.GetOutputPort("rule_activations"),
+            "network_output": controller.GetOutputPort("network_output"),
+        }
+    else:
+        from systems.dls_gpm_controller import DlsGpmController
+        d = scenario.dls
+        controller = builder.AddNamedSystem("dls_gpm", DlsGpmController(
+            MobileManipulatorModel(params), alpha=d.alpha, K_D=d.K_D, K_P=d.K_P,
+            delta=d.delta, lambda_max=d.lambda_max, K_N=d.K_N, control_period=h))
+        builder.Connect(state, controller.GetInputPort("plant_state"))
+        for name in ("x_d", "xdot_d", "xddot_d"):
+            builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
+        extra_logs = {"qdot_dls": controller.GetOutputPort("qdot_dls"),
+                      "damping_factor": controller.GetOutputPort("damping_factor")}
+    actuation = controller.GetOutputPort("actuation")
+    ConnectActuation(builder, actuation, plant, wheels)
+
+    period = scenario.log_period
+    loggers = mobile_loggers(builder, plant, wheels, support, actuation, period)
+    logged = {
+        "task_error": errors.GetOutputPort("position_error"),
+        "task_velocity_error": errors.GetOutputPort("velocity_error"),
+        "end_effector": errors.GetOutputPort("end_effector_position"),
+        "x_d": trajectory.GetOutputPort("x_d"),
+        "objectives": objectives.GetOutputPort("objectives"),
+        "safety_margins": objectives.GetOutputPort("safety_margins"),
+        **extra_logs,
+    }
+    for name, port in logged.items():
+        loggers[name] = LogVectorOutput(port, builder, period)
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name(f"mobile_{scenario.controller}")
+    info = mobile_info(plant, params)
+    info["objective_names"] = [spec.name for spec in scenario.objectives]
+    info["task_error_meaning"] = "end-effector position error x - x_d (m)"
+    return MobileDiagram(diagram, plant, loggers, np.zeros(plant.num_positions() * 2), info,
+                         [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
+                         {"wheel_constraints": wheels, "support_forces": support,
+                          "controller": controller},
+                         {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)})
+
+
+def plot_mobile_control(arrays, meta, out_dir, stem):
+    """The paper's figures (Figs. 4, 5): 3-D locus, position and velocity
+    errors, w1, w2 with the support forces, torques, platform path."""
+    import matplotlib.pyplot as plt
+
+    paths = plot_mobile_open_loop(arrays, meta, out_dir, stem)
+    t = arrays["t"]
+
+    fig = plt.figure(figsize=(6, 5))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*arrays["x_d"].T, "k--", lw=1, label="desired")
+    ax.plot(*arrays["end_effector"].T, "C3", lw=1.2, label="actual")
+    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)", title=f"{stem}: end-effector locus")
+    ax.legend()
+    paths.append(save_figure(fig, out_dir / f"{stem}_locus.png"))
+
+    for key, unit, name in (("task_error", "m", "position_error"),
+                            ("task_velocity_error", "m/s", "velocity_error")):
+        fig, ax = plt.subplots(figsize=(6.5, 3.2))
+        for i, axis in enumerate("xyz"):
+            ax.plot(t, arrays[key][:, i], label=f"{axis}")
+        ax.set(xlabel="t (s)", ylabel=f"{name.replace('_', ' ')} ({unit})",
+               title=f"{stem}: {name.replace('_', ' ')}")
+        ax.legend(ncol=3), ax.grid(alpha=0.3)
+        mark_events(ax, meta)
+        paths.append(save_figure(fig, out_dir / f"{stem}_{name}.png"))
+
+    names = meta["info"]["objective_names"]
+    fig, axes = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
+    w = arrays["objectives"]
+    if "manipulability" in names:
+        axes[0].plot(t, w[:, names.index("manipulability")], "C0")
+    axes[0].set(ylabel="$w_1$", title=f"{stem}: manipulability and tip-over")
+    axes[0].grid(alpha=0.3)
+    w2 = arrays["tip_over_objective"][:, 0]
+    axes[1].plot(t, w2, "C1", label="$w_2$")
+    axes[1].set(xlabel="t (s)", ylabel="$w_2$ (N$^2$)")
+    twin = axes[1].twinx()
+    for i, label in enumerate(["$N_L$", "$N_R$", "$N_C$"]):
+        twin.plot(t, arrays["support_forces"][:, i], color=f"C{i + 2}", lw=0.8, label=label)
+    twin.set_ylabel("support force (N)")
+    twin.legend(fontsize=8, ncol=3, loc="lower right")
+    axes[1].grid(alpha=0.3)
+    for ax in axes:
+        mark_events(ax, meta)
+    paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
+    return paths

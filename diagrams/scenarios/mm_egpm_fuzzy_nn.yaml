@@ -1,0 +1,23 @@
+# EGPM (w1 singularity, w2 tip-over, one null direction each) + fuzzy self-motion
+# planner + RANNC, paper gains (seed 000, Sec. IV, Figs. 4, 5).
+kind: mobile_control
+description: "EGPM + fuzzy planner + RANNC, paper gains (seed 000 Sec. IV)"
+duration: 20.0
+control_period: 0.001
+controller: rannc
+objectives:
+  - name: manipulability
+    params: {w1_safe: 0.1}   # ours: u1 = min(w1 / w1_safe, 1); w1(0) = 0.059
+  - name: tip_over
+    params: {}
+null_space_continuity: procrustes
+planner_weights: [0.5, 0.5]
+rannc:
+  num_hidden: 200
+  Lambda: [2.0, 2.0, 2.0, 2.0, 2.0]
+  K_P: [25.0, 25.0, 25.0, 25.0, 25.0]
+  K_I: [10.0, 10.0, 10.0, 10.0, 10.0]
+  K: [10.0, 10.0, 10.0, 10.0, 10.0]
+  gamma: 0.01
+  weight_scale: 0.05
+  seed: 0

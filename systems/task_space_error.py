@@ -1,0 +1,61 @@
+"""End-effector tracking error of the mobile manipulator, for logging.
+
+    e_x = x − x_d,   ė_x = ẋ − ẋ_d = J(ζ) q̇ − ẋ_d
+
+with x and J from the robot's own plant context (a MobileManipulatorModel).
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+
+class TaskSpaceError(LeafSystem):
+    """Position and velocity error of the end effector, and its position.
+
+    Args:
+        model: a MobileManipulatorModel (own plant context).
+        reduced_speed_indices: q̇ = v[indices] in the plant's velocity vector.
+
+    .. pydrake_system::
+
+        name: TaskSpaceError
+        input_ports:
+        - plant_state
+        - x_d
+        - xdot_d
+        output_ports:
+        - position_error
+        - velocity_error
+        - end_effector_position
+
+    ``plant_state`` is [ζ; ζ̇]; errors are x − x_d (m) and ẋ − ẋ_d (m/s).
+    """
+
+    def __init__(self, model, reduced_speed_indices):
+        super().__init__()
+        self._model = model
+        self._nq = model.plant.num_positions()
+        self._speeds = self._nq + np.asarray(reduced_speed_indices, dtype=int)
+        self._state_port = self.DeclareVectorInputPort(
+            "plant_state", self._nq + model.plant.num_velocities())
+        self._xd_port = self.DeclareVectorInputPort("x_d", 3)
+        self._xdd_port = self.DeclareVectorInputPort("xdot_d", 3)
+        self._cache = self.DeclareCacheEntry(
+            "errors", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc),
+            {self.all_input_ports_ticket()})
+        for i, name in enumerate(("position_error", "velocity_error", "end_effector_position")):
+            self.DeclareVectorOutputPort(name, 3, self._output(i), {self._cache.ticket()})
+
+    def _calc(self, context, abstract_value):
+        state = self._state_port.Eval(context)
+        zeta = state[:self._nq]
+        x = self._model.end_effector_position(zeta)
+        xdot = self._model.reduced_jacobian(zeta) @ state[self._speeds]
+        abstract_value.set_value((x - self._xd_port.Eval(context),
+                                  xdot - self._xdd_port.Eval(context), x))
+
+    def _output(self, i):
+        def calc(context, output):
+            output.set_value(self._cache.Eval(context)[i])
+        return calc

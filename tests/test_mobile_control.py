@@ -1,0 +1,40 @@
+"""The mobile task-space diagram end to end (short runs): results keys, the
+EGPM null basis along the run, the wheel constraints held."""
+
+import numpy as np
+import pytest
+
+from diagrams.run import run_scenario
+from systems.mobile_manipulator import ClosedFormKinematics
+
+
+@pytest.fixture(scope="module")
+def egpm_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mm_egpm")
+    return run_scenario("mm_egpm_fuzzy_nn", out, duration=0.5, plots=True, quiet=True)
+
+
+def test_results_have_the_contract_keys(egpm_run):
+    _, arrays, meta, path, figures = egpm_run
+    T = len(arrays["t"])
+    for key, shape in [("task_error", (T, 3)), ("support_forces", (T, 3)),
+                       ("objectives", (T, 2)), ("constraint_residual", (T, 3)),
+                       ("null_basis", (T, 2, 5)), ("tau", (T, 5)), ("q", (T, 8))]:
+        assert arrays[key].shape == shape, key
+    assert meta["info"]["objective_names"] == ["manipulability", "tip_over"]
+    assert all(p.exists() for p in figures)
+
+
+def test_null_basis_is_orthonormal_and_in_the_null_space_along_the_run(egpm_run):
+    _, arrays, _, _, _ = egpm_run
+    kinematics = ClosedFormKinematics()
+    for k in range(len(arrays["t"])):  # log times are control samples: exact
+        _, J = kinematics(arrays["q"][k])
+        Z = arrays["null_basis"][k]
+        np.testing.assert_allclose(Z @ Z.T, np.eye(2), atol=1e-12)
+        assert np.abs(J @ Z.T).max() < 1e-12
+
+
+def test_wheel_constraints_hold_under_task_space_control(egpm_run):
+    _, arrays, _, _, _ = egpm_run
+    assert np.abs(arrays["constraint_residual"]).max() < 1e-6
