@@ -15,13 +15,14 @@ import math
 from pathlib import Path
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
                                   require_positive)
+from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
 from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
                                         AddMobileManipulator, RobotDataError)
@@ -158,17 +159,30 @@ class MobileDiagram:
     checks: list  # root context → None or an event dict (lift-off)
     systems: dict  # name → leaf system (wheel_constraints, support_forces, controller)
     log_shapes: dict = dc.field(default_factory=dict)  # results key → per-sample shape
+    visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
 
 
-def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold):
+def mobile_paths(arrays):
+    """What to draw in Meshcat: the end effector's desired and actual paths in
+    task-space runs, the platform's path otherwise (T, 3)."""
+    if "end_effector" in arrays:
+        return {"desired": arrays["x_d"], "actual": arrays["end_effector"]}
+    return {"actual": np.column_stack([arrays["q"][:, :2], np.zeros(len(arrays["q"]))])}
+
+
+def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold, meshcat=None):
     """The robot's MultibodyPlant with its WheelConstraints and SupportForces,
-    wired to each other; the caller connects the actuation (to the plant's
-    actuation input and to wheel_constraints' actuation input).
+    wired to each other; with a Meshcat, also a SceneGraph and a recording
+    MeshcatVisualizer. The caller connects the actuation (`ConnectActuation`).
 
-    Returns (plant, wheel_constraints, support_forces, robot parameters).
+    Returns (plant, wheel_constraints, support_forces, robot parameters,
+    visualizer or None).
     """
     params = robot.parameters()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
+    if meshcat is None:
+        plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
+    else:
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("mobile_manipulator")
     AddMobileManipulator(plant, params)
     plant.Finalize()
@@ -185,7 +199,11 @@ def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold):
     builder.Connect(wheels.GetOutputPort("constraint_force"),
                     plant.get_applied_generalized_force_input_port())
     builder.Connect(plant.get_reaction_forces_output_port(), support.GetInputPort("reaction_forces"))
-    return plant, wheels, support, params
+    visualizer = None
+    if meshcat is not None:
+        visualizer = add_meshcat(builder, scene_graph, meshcat)
+        meshcat.SetCameraPose([-1.0, -1.8, 1.4], [0.3, 0.0, 0.4])
+    return plant, wheels, support, params, visualizer
 
 
 def ConnectActuation(builder, actuation, plant, wheels):
@@ -230,13 +248,10 @@ def mobile_info(plant, params):
 
 def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     """Wires the plant, wheel constraints, support forces and the joint-space
-    controller. Meshcat is not wired for the mobile runs yet (a later issue):
-    asking for it is refused with one line."""
-    if meshcat is not None:
-        raise ScenarioError(f"--meshcat is not available for kind '{scenario.kind}' yet")
+    controller (and, with a Meshcat, the visualizer)."""
     builder = DiagramBuilder()
-    plant, wheels, support, params = AddMobilePlant(
-        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold)
+    plant, wheels, support, params, visualizer = AddMobilePlant(
+        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat)
     controller = builder.AddNamedSystem("joint_space_controller", MobileJointSpaceController(
         plant, scenario.profile(), scenario.wheel_gain, scenario.arm_kp, scenario.arm_kd,
         scenario.control_period, params))
@@ -258,7 +273,7 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     return MobileDiagram(diagram, plant, loggers, initial_state, info,
                          [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
                          {"wheel_constraints": wheels, "support_forces": support,
-                          "controller": controller})
+                          "controller": controller}, visualizer=visualizer)
 
 
 def _footprint(params):

@@ -24,6 +24,7 @@ from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, Mo
 from diagrams.plots import mark_events, save_figure
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive)
+from diagrams.visualization import DESIRED_COLOR, draw_path
 from systems.adaptive_neural_controller import AdaptiveNeuralController
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
 from systems.end_effector_trajectory import EndEffectorTrajectory
@@ -197,11 +198,9 @@ def objective_model(model, kinematics):
 def BuildMobileControlDiagram(scenario, meshcat=None):
     """Wires the scenario's controller to the plant, wheel constraints and
     support forces, with the objectives, errors and constraint residual logged."""
-    if meshcat is not None:
-        raise ScenarioError(f"--meshcat is not available for kind '{scenario.kind}' yet")
     builder = DiagramBuilder()
-    plant, wheels, support, params = AddMobilePlant(
-        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold)
+    plant, wheels, support, params, visualizer = AddMobilePlant(
+        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat)
     state = plant.get_state_output_port()
     model = MobileManipulatorModel(params)
     kinematics = ClosedFormKinematics(params)
@@ -210,6 +209,12 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
     trajectory = builder.AddNamedSystem("end_effector_trajectory", EndEffectorTrajectory(
         p0=tuple(p.start), speed=p.speed, amplitude_y=p.amplitude_y, rate_y=p.rate_y,
         amplitude_z=p.amplitude_z, rate_z=p.rate_z))
+    if meshcat is not None:
+        t = np.arange(0.0, scenario.duration, scenario.log_period)
+        start, rates = np.asarray(p.start), (p.speed, p.amplitude_y, p.amplitude_z)
+        desired = start + np.column_stack([rates[0] * t, rates[1] * np.sin(p.rate_y * t),
+                                           rates[2] * np.sin(p.rate_z * t)])
+        draw_path(meshcat, "desired", desired, DESIRED_COLOR)
     try:
         objective_set = build_objectives(scenario.objectives, objective_model(model, kinematics))
     except ValueError as e:
@@ -302,7 +307,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
                          [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
                          {"wheel_constraints": wheels, "support_forces": support,
                           "controller": controller},
-                         {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)})
+                         {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer)
 
 
 def plot_mobile_control(arrays, meta, out_dir, stem):

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.mobile import BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, plot_mobile_open_loop
+from diagrams.mobile import (BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, mobile_paths,
+                             plot_mobile_open_loop)
 from diagrams.mobile_control import (BuildMobileControlDiagram, MobileControlScenario,
                                      plot_mobile_control)
 from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_paths
@@ -29,9 +30,9 @@ class ScenarioKind:
 KINDS = {
     "planar": ScenarioKind(PlanarScenario, BuildPlanarDiagram, plot_planar, planar_paths),
     "mobile_open_loop": ScenarioKind(MobileOpenLoopScenario, BuildMobileOpenLoopDiagram,
-                                     plot_mobile_open_loop),
+                                     plot_mobile_open_loop, mobile_paths),
     "mobile_control": ScenarioKind(MobileControlScenario, BuildMobileControlDiagram,
-                                   plot_mobile_control),
+                                   plot_mobile_control, mobile_paths),
 }
 
 
@@ -55,7 +56,7 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
         viewer = shared_meshcat()
         if scenario.simulator_config.target_realtime_rate == 0.0:
             scenario.simulator_config.target_realtime_rate = 1.0
-    built = kind.build(scenario, meshcat=viewer) if viewer else kind.build(scenario)
+    built = kind.build(scenario, meshcat=viewer)
     write_diagram_picture(built.diagram, out_dir / f"{scenario_id}_diagram")
     arrays, meta = simulate(built, scenario, scenario_id, quiet=quiet)
     results_path = out_dir / f"{scenario_id}.npz"

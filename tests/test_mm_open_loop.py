@@ -201,8 +201,3 @@ def test_robot_data_that_disagrees_with_the_urdf_is_refused(tmp_path):
     _, s = load_scenario(str(path), SCHEMAS)  # valid on its own
     with pytest.raises(ScenarioError, match="^field 'robot.wheel_radius' disagrees with the URDF"):
         BuildMobileOpenLoopDiagram(s)
-
-
-def test_meshcat_is_refused_with_one_line_until_it_is_wired():
-    with pytest.raises(ScenarioError, match="^--meshcat is not available"):
-        BuildMobileOpenLoopDiagram(scenario(), meshcat=object())

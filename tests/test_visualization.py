@@ -61,6 +61,17 @@ def test_replay_is_offline_and_renders_the_arm(meshcat_run, tmp_path):
     assert image.std() > 5  # not a blank page
 
 
+def test_mobile_replay_renders_the_robot(tmp_path):
+    run_scenario("mm_open_loop", tmp_path, duration=0.2, plots=False, quiet=True, meshcat=True)
+    html = tmp_path / "mm_open_loop_replay.html"
+    assert not re.search(r"<script[^>]+src=", html.read_text())
+    image = screenshot(html, tmp_path / "mobile.png", tmp_path)
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    orange = (r > 150) & (g > 40) & (g < 130) & (b < 80)  # the column (0.85, 0.33, 0.10)
+    yellow = (r > 170) & (g > 120) & (g < 210) & (b < 90)  # the upper arm
+    assert orange.sum() > 100 and yellow.sum() > 100, (orange.sum(), yellow.sum())
+
+
 def test_diagram_picture_names_the_systems(meshcat_run):
     out, _ = meshcat_run
     dot = (out / "planar_nonlinear_diagram.dot").read_text()
