@@ -33,8 +33,7 @@ from systems.mobile_manipulator import (ARM, NUM_REDUCED, WHEELS, ClosedFormKine
                                         MobileManipulatorModel)
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
                                           build_objectives)
-from systems.support_forces import (MakeLiftOffCheck, quasi_static_support_force_gradient_of,
-                                    quasi_static_support_forces_of, tip_over_objective,
+from systems.support_forces import (MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective,
                                     tip_over_objective_gradient)
 from systems.task_space_error import TaskSpaceError
 from systems.wheel_constraints import DEFAULT_DRIFT_RATE
@@ -183,12 +182,14 @@ def objective_model(model, kinematics):
     """The robot's callables for the secondary objectives: closed-form
     kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
     from the quasi-static centre-of-mass model)."""
+    quasi_static = QuasiStaticSupport(model)
+
     def tip_over_gradient(zeta):
-        return tip_over_objective_gradient(quasi_static_support_forces_of(model, zeta),
-                                           quasi_static_support_force_gradient_of(model, zeta))
+        return tip_over_objective_gradient(*quasi_static(zeta))
     params = model.params
     return ObjectiveModel(
         num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
+        jacobian_derivatives=kinematics.jacobian_derivatives,
         joint_position_indices=list(range(ARM.start, ARM.stop)),
         joint_reduced_indices=[2, 3, 4],
         joint_lower=list(params.arm_lower_limits), joint_upper=list(params.arm_upper_limits),

@@ -372,6 +372,36 @@ class ClosedFormKinematics:
         arm_on_base_kinematics(np.ascontiguousarray(zeta, dtype=float), self._geometry, x, J)
         return x, J
 
+    def jacobian_derivatives(self, zeta):
+        """dJ (5, 3, 5), dJ[k] = ∂J/∂q_k: the derivative of J along ζ̇ = S̄ e_k."""
+        dJ = np.empty((NUM_REDUCED, 3, NUM_REDUCED))
+        arm_on_base_jacobian_derivatives(np.ascontiguousarray(zeta, dtype=float),
+                                         self._geometry, dJ)
+        return dJ
+
+
+@njit(cache=True)
+def arm_on_base_jacobian_derivatives(zeta, geometry, dJ, step=1e-6):
+    """dJ[k] = ∂J/∂q_k by central differences of `arm_on_base_kinematics`
+    along ζ̇ = S̄ e_k (error ≈ 1e-10 relative), in compiled code."""
+    r, b = geometry[5], geometry[6]
+    x = np.empty(3)
+    Jp = np.empty((3, NUM_REDUCED))
+    Jm = np.empty((3, NUM_REDUCED))
+    S = np.zeros((NUM_POSITIONS, NUM_REDUCED))
+    fill_reduced_velocity_matrix(zeta[PHI], r, b, S)
+    zp = np.empty(NUM_POSITIONS)
+    zm = np.empty(NUM_POSITIONS)
+    for k in range(NUM_REDUCED):
+        for i in range(NUM_POSITIONS):
+            zp[i] = zeta[i] + step * S[i, k]
+            zm[i] = zeta[i] - step * S[i, k]
+        arm_on_base_kinematics(zp, geometry, x, Jp)
+        arm_on_base_kinematics(zm, geometry, x, Jm)
+        for a in range(3):
+            for j in range(NUM_REDUCED):
+                dJ[k, a, j] = (Jp[a, j] - Jm[a, j]) / (2.0 * step)
+
 
 class MobileManipulatorModel:
     """The robot's plant with its own context: end-effector kinematics, the
@@ -455,6 +485,15 @@ class MobileManipulatorModel:
         self._set(zeta)
         p_WCm = self.plant.CalcCenterOfMassPositionInWorld(self.context)
         return self._P.CalcPoseInWorld(self.context).inverse() @ p_WCm
+
+    def centre_of_mass_and_jacobian_in_platform(self, zeta):
+        """(p_PoCm (3), ∂p_PoCm/∂q (3×5)) with one setting of the context."""
+        self._set(zeta)
+        p_WCm = self.plant.CalcCenterOfMassPositionInWorld(self.context)
+        J = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
+            self.context, JacobianWrtVariable.kV, self._P, self._P)
+        return (self._P.CalcPoseInWorld(self.context).inverse() @ p_WCm,
+                np.ascontiguousarray(J[:, 3:]))
 
     def centre_of_mass_jacobian_in_platform(self, zeta):
         """∂p_PoCm/∂q (3×5), expressed in P (the wheel columns are zero: the

@@ -50,6 +50,8 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 from systems.fuzzy_self_motion_planner import singularity_margin, tip_over_margin
 
 JACOBIAN_FD_STEP = 1e-5
+# Relative size below which a gradient entry is round-off (ObjectiveSet.evaluate).
+GRADIENT_ZERO_TOL = 1e-9
 
 
 # --------------------------------------------------------------------------------------
@@ -328,12 +330,20 @@ class ObjectiveSet:
         return len(self.objectives)
 
     def evaluate(self, zeta, support_forces=None):
-        """w (n_s,), ∂w/∂q (n_s, n), safety margins u (n_s,)."""
+        """w (n_s,), ∂w/∂q (n_s, n), safety margins u (n_s,).
+
+        Gradient entries below GRADIENT_ZERO_TOL · max(|w_i|, 1) are round-off
+        (a symmetric configuration, where the true gradient is zero) and are
+        set to zero: the fuzzy planner's distribution uses only their signs
+        (q̇_sij ∝ sgn ∂w_i/∂q_j), so a 1e-18 would command a full share of the
+        speed headroom in a random direction.
+        """
         n_s = len(self.objectives)
         w, G, u = np.empty(n_s), np.empty((n_s, self.num_reduced)), np.empty(n_s)
         for i, objective in enumerate(self.objectives):
             w[i], G[i] = objective(zeta, support_forces)
             u[i] = objective.margin(zeta, w[i], support_forces)
+        G[np.abs(G) < GRADIENT_ZERO_TOL * np.maximum(np.abs(w), 1.0)[:, None]] = 0.0
         return w, G, u
 
 

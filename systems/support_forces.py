@@ -94,22 +94,31 @@ def support_forces_into(wrench, C_inv, threshold, N, objective, lift_off):
     objective[0] = w
 
 
+class QuasiStaticSupport:
+    """N_qs(ζ) and ∂N_qs/∂q (3×5) for a systems.mobile_manipulator
+    MobileManipulatorModel, with the support matrix and the mass computed once."""
+
+    def __init__(self, model):
+        self._model = model
+        self._C_inv = np.linalg.inv(support_matrix(model.params.contact_points))
+        self._mass = model.plant.CalcTotalMass(model.context)
+        self._gravity = model.params.gravity
+
+    def __call__(self, zeta):
+        com, com_jacobian = self._model.centre_of_mass_and_jacobian_in_platform(zeta)
+        return (quasi_static_support_forces(com, self._mass, self._gravity, self._C_inv),
+                quasi_static_support_force_gradient(com_jacobian, self._mass, self._gravity,
+                                                    self._C_inv))
+
+
 def quasi_static_support_forces_of(model, zeta):
-    """N_qs at ζ for a systems.mobile_manipulator.MobileManipulatorModel."""
-    params = model.params
-    C_inv = np.linalg.inv(support_matrix(params.contact_points))
-    mass = model.plant.CalcTotalMass(model.context)
-    return quasi_static_support_forces(model.centre_of_mass_in_platform(zeta), mass,
-                                       params.gravity, C_inv)
+    """N_qs at ζ for a MobileManipulatorModel."""
+    return QuasiStaticSupport(model)(zeta)[0]
 
 
 def quasi_static_support_force_gradient_of(model, zeta):
     """∂N_qs/∂q (3×5) at ζ for a MobileManipulatorModel (wheel columns zero)."""
-    params = model.params
-    C_inv = np.linalg.inv(support_matrix(params.contact_points))
-    mass = model.plant.CalcTotalMass(model.context)
-    return quasi_static_support_force_gradient(
-        model.centre_of_mass_jacobian_in_platform(zeta), mass, params.gravity, C_inv)
+    return QuasiStaticSupport(model)(zeta)[1]
 
 
 class _SupportValues:

@@ -339,3 +339,17 @@ def test_closed_form_kinematics_matches_the_plant():
         x, J = closed_form(zeta)
         np.testing.assert_allclose(x, model.end_effector_position(zeta), atol=1e-14)
         np.testing.assert_allclose(J, model.reduced_jacobian(zeta), atol=1e-14)
+
+
+def test_closed_form_jacobian_derivatives_match_the_plant():
+    # dJ[k] = ∂J/∂q_k along ζ̇ = S̄ e_k, against central differences of the plant's J.
+    from systems.mobile_manipulator import ClosedFormKinematics, MobileManipulatorModel
+    model, closed_form = MobileManipulatorModel(), ClosedFormKinematics()
+    zeta = np.array([0.3, -0.2, 0.7, 1.0, -2.0, 0.4, 0.3, -0.5])
+    S = model.reduced_velocity_matrix(zeta)
+    h = 1e-6
+    dJ = closed_form.jacobian_derivatives(zeta)
+    for k in range(5):
+        fd = (model.reduced_jacobian(zeta + h * S[:, k])
+              - model.reduced_jacobian(zeta - h * S[:, k])) / (2 * h)
+        np.testing.assert_allclose(dJ[k], fd, atol=1e-8)

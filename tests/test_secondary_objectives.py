@@ -231,3 +231,19 @@ def test_system_outputs():
     np.testing.assert_allclose(system.GetOutputPort("objective_gradients").Eval(context),
                                G.ravel())
     np.testing.assert_allclose(system.GetOutputPort("safety_margins").Eval(context), u)
+
+
+def test_round_off_gradients_are_zeroed():
+    # At a symmetric configuration the true gradient is zero; round-off of 1e-18
+    # must not reach the planner, which uses only the gradient's signs.
+    class Noisy:
+        name, needs_support_forces = "noisy", False
+
+        def __call__(self, zeta, support_forces=None):
+            return 5.0e3, np.array([3e-18, -1e-14, 2.0, 0.0, -7.0])
+
+        def margin(self, zeta, w, support_forces=None):
+            return 1.0
+    from systems.secondary_objectives import ObjectiveSet
+    _, G, _ = ObjectiveSet([Noisy()], 5).evaluate(np.zeros(5))
+    np.testing.assert_array_equal(G[0], [0.0, 0.0, 2.0, 0.0, -7.0])
