@@ -1,0 +1,504 @@
+"""The paper's baseline: DLS model-based controller with classic gradient
+projection (seed 000, Liu and Li 2006, Eqs. 32, 33; spec mobile_manipulator.md,
+"Baseline").
+
+    q̇_dls = J^# ẋ_d + α (I5 − J^# J) ∂w2/∂qᵀ,      J^# = Jᵀ (J Jᵀ + λ² I3)⁻¹
+    τ     = M̄ [J^# (ẍ_d − J̇q̇ − K_D ė_x − K_P e_x) + (I5 − J^# J) K_N (q̇_dls − q̇)]
+            + V̄(ζ, q̇) q̇_dls + Ḡ,                     e_x = x − x_d,  ė_x = J q̇ − ẋ_d
+    λ²    = 0 if σ_min(J) ≥ δ,  (1 − (σ_min/δ)²) λ_max² otherwise
+
+x is the end-effector position (3), q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] the
+independent speeds, J = ∂ẋ/∂q̇ (3×5), M̄ = S̄ᵀ M S̄, Ḡ = −S̄ᵀ τ_g
+(systems.mobile_manipulator). Paper gains: α = 0.1, K_D = 10 I3, K_P = 25 I3,
+δ = 0.05, λ_max = 0.07, at 1 kHz.
+
+Choices (ours; the paper does not say):
+
+- **The K_N term is our addition** (the spec's optional one). As printed, no
+  term steers the null-space velocity towards q̇_dls: with λ = 0 the commanded
+  acceleration J^#(…) lies in the row space of J, so q̇_dls (and with it the
+  tip-over gradient) reaches the torque only through V̄ q̇_dls. K_N = 0 is the
+  printed law (the default); the spec's value is NULL_SPACE_GAIN_OURS = 10.
+- **V̄ w for w = q̇_dls ≠ q̇.** V̄ = S̄ᵀ (M dS̄/dt + V S̄) is a matrix that
+  depends on (ζ, q̇); the plant only gives the product C(ζ, v) v (its bias
+  term b(v)). We take for V the Christoffel (Lagrangian) Coriolis matrix — the
+  factorisation for which dM/dt − 2V is skew — and apply it to u = S̄ w by
+  polarisation of the quadratic form b:
+
+      C(ζ, v) u = [b(ζ, v + u) − b(ζ, v − u)] / 4,      v = S̄ q̇,
+
+  exact because the Christoffel form is the symmetric bilinear form whose
+  diagonal is b (b is purely quadratic in v for this robot: its joints are a
+  planar joint with q̇ = v and revolute joints). Then
+
+      V̄(ζ, q̇) w = S̄ᵀ [M Ṡ̄(q̇) w + C(ζ, S̄q̇) S̄ w + D S̄ w],
+
+  Ṡ̄(q̇) = dS̄/dt along ζ̇ = S̄ q̇, D the joint damping (zero for the reference
+  robot; kept so that V̄ q̇ is exactly the model's V̄ q̇). With this choice
+  dM̄/dt − 2V̄ is skew too. Tested against the Christoffel symbols from finite
+  differences of M, against the model's V̄ q̇ (w = q̇) and against wᵀV̄w =
+  ½ wᵀ (dM̄/dt) w.
+- **∂w2/∂q** is the gradient of w2 = −(1/3) Σ (N_i − N̄)² at the quasi-static
+  support forces (centre of mass only; systems.support_forces), with respect
+  to q (wheel components zero).
+- **σ_min** is √λ_min(J Jᵀ) (a symmetric 3×3 eigenvalue problem); the J^#
+  solve is systems.small_linalg.damped_right_pinv.
+- **No saturation** in the controller: the plant (and WheelConstraints) clamp
+  τ to the effort limits; `actuation` is the unclamped law.
+- Note that with λ > 0, (I − J^#J) is not a null-space projector:
+  J (I − J^#J) = λ² (J Jᵀ + λ² I)⁻¹ J, so part of α ∂w2/∂q leaks into the task.
+- Units of α: w2 is in N², and for the reference robot |∂w2/∂q| reaches
+  10³ N²/rad once the arm leaves q_a = 0 (it is 0 there), so the paper's
+  α = 0.1 makes α ∂w2/∂q tens of rad/s, far above the 2 rad/s arm limits.
+  With K_N = 0 this only enters τ through V̄ q̇_dls; with K_N > 0 the robot is
+  driven towards it. α is kept as printed; a scenario may scale it.
+
+As printed, the closed loop with the exact model and λ = 0 is
+
+    ë_x + K_D ė_x + K_P e_x = J M̄⁻¹ V̄(ζ, q̇) (q̇_dls − q̇)
+
+(zero only where q̇ = q̇_dls, whatever K_N: the printed law has V̄ q̇_dls, not
+V̄ q̇); the tests check this identity on the simulated plant.
+
+One control step evaluates the model once per kind (`DlsGpmModelTerms`): the
+state is set once, then x, J, J̇q̇, M, τ_g, the centre of mass and its Jacobian
+share the plant's position kinematics; the two bias terms of the polarisation
+change only the velocities (≈ 60 µs per step, of which ≈ 11 µs are the
+numpy functions of systems.support_forces).
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import LeafSystem
+
+from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
+                                        PLATFORM_BODY, MobileManipulatorModel,
+                                        fill_reduced_velocity_matrix, joint_damping)
+from systems.small_linalg import damped_right_pinv
+from systems.support_forces import (quasi_static_support_force_gradient,
+                                    quasi_static_support_forces, support_matrix,
+                                    tip_over_objective_gradient)
+
+TASK_DIM = 3
+
+# The paper's gains (Sec. IV).
+PAPER_ALPHA = 0.1
+PAPER_K_D = 10.0
+PAPER_K_P = 25.0
+PAPER_DELTA = 0.05
+PAPER_LAMBDA_MAX = 0.07
+# K_N of our null-space velocity term, the spec's default when it is switched on.
+NULL_SPACE_GAIN_OURS = 10.0
+
+
+# --------------------------------------------------------------------------------------
+# Plain functions (numba kernels and numpy wrappers)
+
+@njit(cache=True)
+def damping_schedule(sigma_min, delta, lambda_max):
+    """λ² = 0 if σ_min ≥ δ, else (1 − (σ_min/δ)²) λ_max² (continuous at δ)."""
+    if sigma_min >= delta:
+        return 0.0
+    s = sigma_min / delta
+    return (1.0 - s * s) * lambda_max * lambda_max
+
+
+@njit(cache=True)
+def smallest_singular_value(J):
+    """σ_min of J (m × n, m ≤ n) as √λ_min(J Jᵀ) (0 where round-off makes it < 0)."""
+    m, n = J.shape
+    G = np.empty((m, m))
+    for i in range(m):
+        for j in range(i + 1):
+            s = 0.0
+            for p in range(n):
+                s += J[i, p] * J[j, p]
+            G[i, j] = s
+            G[j, i] = s
+    e = np.linalg.eigvalsh(G)[0]
+    return math.sqrt(e) if e > 0.0 else 0.0
+
+
+@njit(cache=True)
+def dls_gpm_resolve(J, Jdot_qdot, e, xdot_d, xddot_d, qdot, grad, alpha, K_D, K_P, K_N,
+                    delta, lambda_max, J_pinv, qdot_dls, qddot_c, edot, null_error, info):
+    """The velocity- and acceleration-level parts of one step.
+
+    Args:
+        J (m, n), Jdot_qdot J̇q̇ (m), e = x − x_d (m), xdot_d, xddot_d (m),
+        qdot q̇ (n), grad ∂w2/∂q (n), alpha α, K_D, K_P (m) and K_N (n)
+        diagonals, delta δ, lambda_max λ_max.
+    Outputs (written in place):
+        J_pinv J^# (n, m); qdot_dls q̇_dls (n); qddot_c the bracket
+        J^# (ẍ_d − J̇q̇ − K_D ė − K_P e) + (I − J^#J) K_N (q̇_dls − q̇) (n);
+        edot ė = J q̇ − ẋ_d (m); null_error (I − J^#J)(q̇ − q̇_dls) (n);
+        info [λ², σ_min].
+    """
+    m, n = J.shape
+    sigma = smallest_singular_value(J)
+    lam_sq = damping_schedule(sigma, delta, lambda_max)
+    info[0] = lam_sq
+    info[1] = sigma
+    damped_right_pinv(J, lam_sq, J_pinv)
+    # P = I − J^# J
+    P = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            s = 1.0 if i == j else 0.0
+            for a in range(m):
+                s -= J_pinv[i, a] * J[a, j]
+            P[i, j] = s
+    a_task = np.empty(m)
+    for a in range(m):
+        xd = 0.0
+        for j in range(n):
+            xd += J[a, j] * qdot[j]
+        edot[a] = xd - xdot_d[a]
+        a_task[a] = xddot_d[a] - Jdot_qdot[a] - K_D[a] * edot[a] - K_P[a] * e[a]
+    for i in range(n):
+        s = 0.0
+        for a in range(m):
+            s += J_pinv[i, a] * xdot_d[a]
+        g = 0.0
+        for j in range(n):
+            g += P[i, j] * grad[j]
+        qdot_dls[i] = s + alpha * g
+    diff = np.empty(n)
+    for j in range(n):
+        diff[j] = qdot_dls[j] - qdot[j]
+    for i in range(n):
+        s = 0.0
+        for a in range(m):
+            s += J_pinv[i, a] * a_task[a]
+        r = 0.0
+        for j in range(n):
+            r += P[i, j] * diff[j]
+            s += P[i, j] * K_N[j] * diff[j]
+        qddot_c[i] = s
+        null_error[i] = -r
+
+
+@njit(cache=True)
+def reduced_velocity_matrix_rate_times(phi, qdot, w, r, b, out):
+    """out (8) = Ṡ̄(ζ, q̇) w, Ṡ̄ = dS̄/dt along ζ̇ = S̄ q̇: only the platform's
+    translation rows, φ̇ (r/2)(w_L + w_R) [−sinφ, cosφ], φ̇ = r/(2b)(q̇_R − q̇_L)."""
+    out[:] = 0.0
+    phi_dot = r / (2.0 * b) * (qdot[1] - qdot[0])
+    speed = 0.5 * r * (w[0] + w[1])
+    out[0] = -math.sin(phi) * phi_dot * speed
+    out[1] = math.cos(phi) * phi_dot * speed
+
+
+@njit(cache=True)
+def velocity_product_into(M, S_bar, Sdot_w, b_plus, b_minus, damping, u, out):
+    """out (k) = V̄ w = S̄ᵀ [M Ṡ̄w + (b(v + u) − b(v − u))/4 + D u], u = S̄ w."""
+    n, k = S_bar.shape
+    z = np.empty(n)
+    for i in range(n):
+        s = 0.25 * (b_plus[i] - b_minus[i]) + damping[i] * u[i]
+        for j in range(n):
+            s += M[i, j] * Sdot_w[j]
+        z[i] = s
+    for a in range(k):
+        s = 0.0
+        for i in range(n):
+            s += S_bar[i, a] * z[i]
+        out[a] = s
+
+
+@njit(cache=True)
+def dls_gpm_torque_into(M, S_bar, gravity, qddot_c, V_bar_w, tau):
+    """tau = M̄ q̈_c + V̄w + Ḡ = S̄ᵀ (M S̄ q̈_c − τ_g) + V̄w, without forming M̄."""
+    n, k = S_bar.shape
+    y = np.empty(n)
+    for i in range(n):
+        s = 0.0
+        for c in range(k):
+            s += S_bar[i, c] * qddot_c[c]
+        y[i] = s
+    for a in range(k):
+        t = V_bar_w[a]
+        for i in range(n):
+            if S_bar[i, a] != 0.0:
+                s = -gravity[i]
+                for j in range(n):
+                    s += M[i, j] * y[j]
+                t += S_bar[i, a] * s
+        tau[a] = t
+
+
+def dls_pseudo_inverse(J, damping_sq):
+    """J^# = Jᵀ (J Jᵀ + λ² I)⁻¹ (n × m) for J (m × n), λ² = damping_sq."""
+    J = np.ascontiguousarray(J, dtype=float)
+    out = np.empty((J.shape[1], J.shape[0]))
+    damped_right_pinv(J, float(damping_sq), out)
+    return out
+
+
+def damping_factor(J, delta=PAPER_DELTA, lambda_max=PAPER_LAMBDA_MAX):
+    """(λ², σ_min) of the schedule for J."""
+    sigma = smallest_singular_value(np.ascontiguousarray(J, dtype=float))
+    return damping_schedule(sigma, float(delta), float(lambda_max)), sigma
+
+
+def dls_gpm_velocity(J, xdot_d, grad_w2, alpha=PAPER_ALPHA, damping_sq=0.0):
+    """q̇_dls = J^# ẋ_d + α (I − J^# J) ∂w2/∂qᵀ."""
+    J_pinv = dls_pseudo_inverse(J, damping_sq)
+    n = J_pinv.shape[0]
+    return J_pinv @ np.asarray(xdot_d, float) + alpha * (np.eye(n) - J_pinv @ J) @ np.asarray(
+        grad_w2, float)
+
+
+# --------------------------------------------------------------------------------------
+# The model's quantities, one evaluation of each kind per step
+
+class DlsGpmModelTerms:
+    """What one control step needs from a MobileManipulatorModel, evaluated
+    once each at (ζ, q̇), into buffers owned by this object.
+
+    After `evaluate(ζ, q̇)`: x (3), J (3×5), Jdot_qdot J̇q̇ (3), M (8×8),
+    gravity τ_g (8), S_bar S̄ (8×5), support_forces N_qs (3) and
+    tip_over_gradient ∂w2/∂q (5) at the quasi-static N. Then
+    `velocity_product(w)` returns V̄(ζ, q̇) w (two bias evaluations of the
+    plant, at v ± S̄w; it leaves the model context's velocities changed).
+
+    Uses the model's plant and its own context (not thread-safe, like the model).
+    """
+
+    def __init__(self, model):
+        self.model = model
+        plant = model.plant
+        self._plant = plant
+        self._ctx = model.context
+        self._E = plant.GetFrameByName(END_EFFECTOR_FRAME)
+        self._W = plant.world_frame()
+        self._P = plant.GetBodyByName(PLATFORM_BODY).body_frame()
+        self._zero3 = np.zeros(3)
+        self._r = float(model.params.wheel_radius)
+        self._b = float(model.params.half_track)
+        self._damping = joint_damping(plant)
+        self._C_inv = np.linalg.inv(support_matrix(model.params.contact_points))
+        self._mass = float(plant.CalcTotalMass(self._ctx))
+        self._g = float(model.params.gravity)
+        self._state = np.zeros(2 * NUM_POSITIONS)
+        self._v = self._state[NUM_POSITIONS:]
+        self.S_bar = np.zeros((NUM_POSITIONS, NUM_REDUCED))
+        self._Sdot_w = np.zeros(NUM_POSITIONS)
+        self._phi = 0.0
+        self.qdot = np.zeros(NUM_REDUCED)
+        self._V_bar_w = np.zeros(NUM_REDUCED)
+
+    def evaluate(self, zeta, qdot):
+        plant, ctx = self._plant, self._ctx
+        self._phi = float(zeta[PHI])
+        fill_reduced_velocity_matrix(self._phi, self._r, self._b, self.S_bar)
+        self.qdot[:] = qdot
+        self._state[:NUM_POSITIONS] = zeta
+        self._v[:] = self.S_bar @ self.qdot
+        plant.SetPositionsAndVelocities(ctx, self._state)
+        kV = JacobianWrtVariable.kV
+        E, W, P = self._E, self._W, self._P
+        J_zeta = plant.CalcJacobianTranslationalVelocity(ctx, kV, E, self._zero3, W, W)
+        self.x = E.CalcPoseInWorld(ctx).translation()
+        self.J = J_zeta @ self.S_bar
+        # J̇q̇ = J̇_ζ ζ̇ + J_ζ Ṡ̄ q̇ (as MobileManipulatorModel.reduced_jacobian_bias).
+        reduced_velocity_matrix_rate_times(self._phi, self.qdot, self.qdot, self._r, self._b,
+                                           self._Sdot_w)
+        self.Jdot_qdot = (plant.CalcBiasTranslationalAcceleration(
+            ctx, kV, E, self._zero3, W, W)[:, 0] + J_zeta @ self._Sdot_w)
+        self.M = plant.CalcMassMatrix(ctx)
+        self.gravity = plant.CalcGravityGeneralizedForces(ctx)
+        # Quasi-static support forces and ∂w2/∂q (as support_forces.*_of, sharing
+        # the kinematics): centre of mass and its Jacobian in P.
+        X_PW = P.CalcPoseInWorld(ctx).inverse()
+        com_P = X_PW @ plant.CalcCenterOfMassPositionInWorld(ctx)
+        com_J = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, P, P)[:, 3:]
+        self.support_forces = quasi_static_support_forces(com_P, self._mass, self._g,
+                                                          self._C_inv)
+        dN = quasi_static_support_force_gradient(com_J, self._mass, self._g, self._C_inv)
+        self.tip_over_gradient = tip_over_objective_gradient(self.support_forces, dN)
+        return self
+
+    def velocity_product(self, w):
+        """V̄(ζ, q̇) w (5) at the last evaluate()'s state (module docstring)."""
+        plant, ctx = self._plant, self._ctx
+        w = np.asarray(w, dtype=float)
+        u = self.S_bar @ w
+        plant.SetVelocities(ctx, self._v + u)
+        b_plus = plant.CalcBiasTerm(ctx)
+        plant.SetVelocities(ctx, self._v - u)
+        b_minus = plant.CalcBiasTerm(ctx)
+        reduced_velocity_matrix_rate_times(self._phi, self.qdot, w, self._r, self._b,
+                                           self._Sdot_w)
+        velocity_product_into(self.M, self.S_bar, self._Sdot_w, b_plus, b_minus, self._damping,
+                              u, self._V_bar_w)
+        return self._V_bar_w.copy()
+
+
+def reduced_velocity_product(model, zeta, qdot, w):
+    """V̄(ζ, q̇) w (5) for a MobileManipulatorModel (module docstring: the
+    Christoffel Coriolis matrix by polarisation of the plant's bias term)."""
+    return DlsGpmModelTerms(model).evaluate(zeta, qdot).velocity_product(w)
+
+
+# --------------------------------------------------------------------------------------
+# The system
+
+def _gain(name, value, size, positive):
+    """A diagonal gain (size,) from a scalar or a list; ValueError naming the argument."""
+    g = np.asarray(value, dtype=float)
+    if g.ndim == 0:
+        g = np.full(size, float(g))
+    if g.shape != (size,):
+        raise ValueError(f"DlsGpmController: argument '{name}' must be a scalar or {size} "
+                         f"diagonal entries, got shape {np.shape(value)}")
+    ok = np.all(g > 0.0) if positive else np.all(g >= 0.0)
+    if not (np.all(np.isfinite(g)) and ok):
+        raise ValueError(f"DlsGpmController: argument '{name}' must be finite and "
+                         f"{'positive' if positive else 'non-negative'}, got {g.tolist()}")
+    return g
+
+
+def _scalar(name, value, positive):
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"DlsGpmController: argument '{name}' must be a number, "
+                         f"got {value!r}") from None
+    if not (math.isfinite(v) and (v > 0.0 if positive else v >= 0.0)):
+        raise ValueError(f"DlsGpmController: argument '{name}' must be finite and "
+                         f"{'positive' if positive else 'non-negative'}, got {value}")
+    return v
+
+
+class DlsGpmController(LeafSystem):
+    """DLS model-based controller with classic GPM on the tip-over objective
+    w2 (paper Eqs. 32, 33; module docstring for the law and our choices).
+
+    Args:
+        model: a systems.mobile_manipulator.MobileManipulatorModel (its plant
+            and private context are the controller's model; pass one of its
+            own — the controller sets the context's state at every step).
+            None builds one for the reference robot.
+        alpha: α ≥ 0, gradient-projection gain on ∂w2/∂q (rad/s per N²/rad).
+        K_D: diagonal of K_D (1/s), scalar or 3 entries, > 0.
+        K_P: diagonal of K_P (1/s²), scalar or 3 entries, > 0.
+        delta: δ > 0, the σ_min(J) below which damping switches on (m/rad).
+        lambda_max: λ_max ≥ 0 (0: no damping, J^# = J^†).
+        K_N: our null-space velocity gain (1/s), scalar or 5 entries, ≥ 0;
+            0 is the printed law, NULL_SPACE_GAIN_OURS = 10 the spec's value.
+        control_period: h > 0 (s); samples at t = 0, h, 2h, … with a zero-order hold.
+
+    .. pydrake_system::
+
+        name: DlsGpmController
+        input_ports:
+        - plant_state
+        - x_d
+        - xdot_d
+        - xddot_d
+        output_ports:
+        - actuation
+        - qdot_dls
+        - damping_factor
+        - sigma_min
+        - task_error
+        - task_velocity_error
+        - tip_over_gradient
+        - null_space_velocity_error
+
+    ``plant_state`` is the plant's [ζ; ζ̇] (16); q̇ = ζ̇[3:8]. ``x_d``,
+    ``xdot_d``, ``xddot_d`` (3 each, m, m/s, m/s²), e.g. from
+    EndEffectorTrajectory. Outputs, all held from the last sample:
+    ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3] (N m, not clamped);
+    ``qdot_dls`` q̇_dls (5); ``damping_factor`` λ² (1); ``sigma_min`` σ_min(J)
+    (1); ``task_error`` e_x = x − x_d (3, m); ``task_velocity_error`` ė_x =
+    J q̇ − ẋ_d (3, m/s); ``tip_over_gradient`` ∂w2/∂q at the quasi-static N
+    (5, N²/rad); ``null_space_velocity_error`` (I − J^#J)(q̇ − q̇_dls) (5),
+    the self-motion that no term of the printed law corrects.
+    """
+
+    def __init__(self, model=None, *, alpha=PAPER_ALPHA, K_D=PAPER_K_D, K_P=PAPER_K_P,
+                 delta=PAPER_DELTA, lambda_max=PAPER_LAMBDA_MAX, K_N=0.0,
+                 control_period=0.001):
+        super().__init__()
+        if model is None:
+            model = MobileManipulatorModel()
+        if not isinstance(model, MobileManipulatorModel):
+            raise ValueError(f"DlsGpmController: argument 'model' must be a "
+                             f"MobileManipulatorModel, got {type(model).__name__}")
+        m, n = TASK_DIM, NUM_REDUCED
+        self.alpha = _scalar("alpha", alpha, positive=False)
+        self.K_D = _gain("K_D", K_D, m, positive=True)
+        self.K_P = _gain("K_P", K_P, m, positive=True)
+        self.delta = _scalar("delta", delta, positive=True)
+        self.lambda_max = _scalar("lambda_max", lambda_max, positive=False)
+        self.K_N = _gain("K_N", K_N, n, positive=False)
+        self.control_period = _scalar("control_period", control_period, positive=True)
+        self._terms = DlsGpmModelTerms(model)
+        nx = 2 * NUM_POSITIONS
+
+        self._state_port = self.DeclareVectorInputPort("plant_state", nx)
+        self._xd_port = self.DeclareVectorInputPort("x_d", m)
+        self._xdd_port = self.DeclareVectorInputPort("xdot_d", m)
+        self._xddd_port = self.DeclareVectorInputPort("xddot_d", m)
+
+        self._outputs = {}
+        for name, size in (("actuation", n), ("qdot_dls", n), ("damping_factor", 1),
+                           ("sigma_min", 1), ("task_error", m), ("task_velocity_error", m),
+                           ("tip_over_gradient", n), ("null_space_velocity_error", n)):
+            self._outputs[name] = self.DeclareDiscreteState(size)
+            self.DeclareStateOutputPort(name, self._outputs[name])
+        # Scratch for the kernels.
+        self._J_pinv = np.zeros((n, m))
+        self._qdot_dls = np.zeros(n)
+        self._qddot_c = np.zeros(n)
+        self._edot = np.zeros(m)
+        self._null_error = np.zeros(n)
+        self._info = np.zeros(2)
+        self._tau = np.zeros(n)
+        # The initialization event fills the outputs at t = 0 (τ(0) is not zero
+        # before the first sample); then samples at t = 0, h, 2h, ….
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.control_period, 0.0, self._update)
+
+    def control_step(self, state, x_d, xdot_d, xddot_d):
+        """One step of the law on plain arrays; returns τ (5, a view of an internal
+        buffer) and fills the other outputs' buffers (see `last_outputs`)."""
+        zeta = state[:NUM_POSITIONS]
+        qdot = state[NUM_POSITIONS + 3:]
+        t = self._terms.evaluate(zeta, qdot)
+        self._e = t.x - x_d
+        dls_gpm_resolve(t.J, t.Jdot_qdot, self._e, xdot_d, xddot_d, t.qdot,
+                        t.tip_over_gradient, self.alpha, self.K_D, self.K_P, self.K_N,
+                        self.delta, self.lambda_max, self._J_pinv, self._qdot_dls,
+                        self._qddot_c, self._edot, self._null_error, self._info)
+        self._V_bar_w = t.velocity_product(self._qdot_dls)
+        dls_gpm_torque_into(t.M, t.S_bar, t.gravity, self._qddot_c, self._V_bar_w, self._tau)
+        return self._tau
+
+    def last_outputs(self):
+        """The outputs of the last control_step, by port name (copies), plus
+        the commanded acceleration ``qddot_c`` (the bracket) and ``V_bar_qdot_dls``."""
+        return {"actuation": self._tau.copy(), "qdot_dls": self._qdot_dls.copy(),
+                "damping_factor": self._info[:1].copy(), "sigma_min": self._info[1:].copy(),
+                "task_error": self._e.copy(), "task_velocity_error": self._edot.copy(),
+                "tip_over_gradient": self._terms.tip_over_gradient.copy(),
+                "null_space_velocity_error": self._null_error.copy(),
+                "qddot_c": self._qddot_c.copy(), "V_bar_qdot_dls": self._V_bar_w.copy()}
+
+    def _update(self, context, discrete_state):
+        tau = self.control_step(self._state_port.Eval(context), self._xd_port.Eval(context),
+                                self._xdd_port.Eval(context), self._xddd_port.Eval(context))
+        o = self._outputs
+        discrete_state.set_value(o["actuation"], tau)
+        discrete_state.set_value(o["qdot_dls"], self._qdot_dls)
+        discrete_state.set_value(o["damping_factor"], self._info[:1])
+        discrete_state.set_value(o["sigma_min"], self._info[1:])
+        discrete_state.set_value(o["task_error"], self._e)
+        discrete_state.set_value(o["task_velocity_error"], self._edot)
+        discrete_state.set_value(o["tip_over_gradient"], self._terms.tip_over_gradient)
+        discrete_state.set_value(o["null_space_velocity_error"], self._null_error)
