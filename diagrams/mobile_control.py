@@ -130,6 +130,9 @@ class MobileControlScenario:
     null_space_continuity: str = "procrustes"
     # a_si, the fuzzy planner's task weights (paper: 0.5, 0.5).
     planner_weights: list[float] = dc.field(default_factory=lambda: [0.5, 0.5])
+    # The planner distributes this fraction of the robot's joint-speed limits
+    # (1: the limits themselves, as in the paper; ours to lower).
+    self_motion_speed_scale: float = 1.0
     rannc: RanncGains = dc.field(default_factory=RanncGains)
     dls: DlsGains = dc.field(default_factory=DlsGains)
     # A normal force below this (N) is a lift-off; the run stops there.
@@ -156,6 +159,7 @@ class MobileControlScenario:
                        NULL_SPACE_CONTINUITY)
         require_length("planner_weights", self.planner_weights, len(self.objectives))
         require_positive("planner_weights", self.planner_weights)
+        require_positive("self_motion_speed_scale", self.self_motion_speed_scale)
         g = self.rannc
         require_positive("rannc.num_hidden", g.num_hidden)
         for name in ("Lambda", "K_P", "K_I", "K"):
@@ -236,7 +240,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         speeds[np.arange(NUM_REDUCED), plant.num_positions() + np.array(REDUCED_SPEEDS)] = 1.0
         select = builder.AddNamedSystem("reduced_speeds", MatrixGain(speeds))
         builder.Connect(state, select.get_input_port())
-        limits = np.asarray(params.speed_limits, float)
+        limits = scenario.self_motion_speed_scale * np.asarray(params.speed_limits, float)
         planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
             scenario.planner_weights, -limits, limits))
         builder.Connect(objectives.GetOutputPort("safety_margins"),

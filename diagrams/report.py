@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.run import run_scenario, summary_lines
+from diagrams.scenario_io import scenario_ids
 
 PLANAR_PAPER = ("Adaptive multi-priority control of a redundant 4-DOF planar arm "
                 "(seed 001, Sadeghian & Keshmiri)")
@@ -93,6 +94,91 @@ def _planar_section(results, undamped):
     return lines
 
 
+MOBILE_PAPER = ("Multiple secondary tasks on a nonholonomic mobile manipulator "
+                "(seed 000, Liu & Li)")
+MOBILE_SCENARIOS = ["mm_open_loop", "mm_egpm_fuzzy_nn", "mm_dls_gpm", "mm_egpm_fuzzy_nn_tuned",
+                    "mm_dls_gpm_tuned"]
+# Tracking statistics skip the initial transient (the path starts moving at t = 0
+# while the robot is at rest).
+TRANSIENT = 2.0
+
+
+def _mobile_metrics(arrays, meta):
+    t = arrays["t"]
+    steady = t >= min(TRANSIENT, t[-1])
+    e = np.linalg.norm(arrays["task_error"], axis=1) if "end_effector" in arrays else None
+    return {
+        "completed": meta["completed"], "t_end": meta["simulated_time"],
+        "events": "; ".join(ev["message"] for ev in meta["events"]) or "none",
+        "rtf": meta["real_time_factor"],
+        "rms": float(np.sqrt(np.mean(e[steady] ** 2))) if e is not None else None,
+        "peak": float(e[steady].max()) if e is not None else None,
+        "w1_min": float(arrays["objectives"][:, 0].min()) if "objectives" in arrays else None,
+        "w2_min": float(arrays["tip_over_objective"].min()),
+        "w2_window": float(arrays["tip_over_objective"][(t >= 8.0) & (t <= 12.0)].min())
+        if np.any((t >= 8.0) & (t <= 12.0)) else float("nan"),
+        "N_min": float(arrays["support_forces"].min()),
+        "tau_peak": float(np.abs(arrays["tau"]).max()),
+        "residual": float(np.abs(arrays["constraint_residual"]).max()),
+    }
+
+
+def _num(value, fmt):
+    return "—" if value is None else format(value, fmt)
+
+
+def _mobile_section(results):
+    m = {name: _mobile_metrics(*results[name]) for name in results}
+    lines = [f"## {MOBILE_PAPER}", "",
+             f"Tracking statistics from t = {TRANSIENT:g} s (or the last sample) to the end "
+             "of the run.", "",
+             "| scenario | completed | simulated (s) | RMS / peak position error (m) | min w1 "
+             "| min w2 (N²) | min support force (N) | peak torque (N m) | max \|A ξ̇\| (m/s) "
+             "| real-time factor | events |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, k in m.items():
+        lines.append(
+            f"| {name} | {'yes' if k['completed'] else 'no'} | {k['t_end']:.2f} | "
+            f"{_num(k['rms'], '.3g')} / {_num(k['peak'], '.3g')} | {_num(k['w1_min'], '.4f')} | "
+            f"{k['w2_min']:.0f} | {k['N_min']:.1f} | {k['tau_peak']:.1f} | "
+            f"{k['residual']:.1e} | {k['rtf']:.1f} | {k['events']} |")
+    lines.append("")
+    claims = []
+    o = m.get("mm_open_loop")
+    if o:
+        claims.append(
+            f"**Plant** (`mm_open_loop`, not a paper figure): the wheel constraints hold to "
+            f"{o['residual']:.1e} m/s and the lowest support force is {o['N_min']:.1f} N.")
+    labels = {"mm_egpm_fuzzy_nn": "EGPM + fuzzy planner + RANNC, paper gains",
+              "mm_dls_gpm": "DLS-GPM baseline, paper gains",
+              "mm_egpm_fuzzy_nn_tuned": "EGPM + fuzzy planner + RANNC, tuned (ours)",
+              "mm_dls_gpm_tuned": "DLS-GPM baseline with our null-space term, tuned (ours)"}
+    for key, label in labels.items():
+        k = m.get(key)
+        if k is None:
+            continue
+        if k["completed"]:
+            claims.append(f"**Fig. 4** (`{key}`, {label}): the 20 s run tracks with RMS "
+                          f"error {k['rms']:.3g} m (peak {k['peak']:.3g} m; the paper's figure "
+                          f"stays within about ±0.3 m after the first seconds); lowest support "
+                          f"force {k['N_min']:.1f} N, lowest w2 in 8–12 s {k['w2_window']:.0f} N².")
+        else:
+            claims.append(f"**Fig. 4** (`{key}`, {label}) does not complete: the run stops "
+                          f"at {k['t_end']:.2f} s ({k['events']}).")
+    r, d = m.get("mm_egpm_fuzzy_nn_tuned"), m.get("mm_dls_gpm_tuned")
+    if r and d and r["completed"] and d["completed"]:
+        better = "EGPM + RANNC" if r["rms"] < d["rms"] else "the DLS baseline"
+        safer = "the DLS baseline" if d["w2_window"] > r["w2_window"] else "EGPM + RANNC"
+        claims.append(f"**Figs. 4, 5** (tuned runs): the paper finds that the proposed scheme "
+                      f"tracks better overall and that the baseline does better on tip-over "
+                      f"between 8 and 12 s. Here {better} tracks better (RMS {r['rms']:.3g} m "
+                      f"for RANNC against {d['rms']:.3g} m for DLS), and {safer} has the larger "
+                      f"(safer) w2 in 8–12 s ({r['w2_window']:.0f} against "
+                      f"{d['w2_window']:.0f} N²).")
+    lines += [f"- {c}" for c in claims] + [""]
+    return lines
+
+
 def reproduce(out_dir="out", plots=True):
     """Runs every paper scenario, writes results, figures and out/report.md."""
     out_dir = Path(out_dir)
@@ -117,6 +203,16 @@ def reproduce(out_dir="out", plots=True):
              "Generated by `python -m diagrams reproduce`; every number below is measured "
              "from the results files next to this report.", ""]
     lines += _planar_section(results, undamped)
+    mobile = {}
+    for name in (n for n in MOBILE_SCENARIOS if n in scenario_ids()):
+        scenario_id, arrays, meta, _, paths = run_scenario(name, out_dir, plots=plots)
+        mobile[scenario_id] = (arrays, meta)
+        figures[scenario_id] = paths
+        summary = summary_lines(scenario_id, arrays, meta)
+        summaries += summary
+        print(summary[0])
+    if mobile:
+        lines += _mobile_section(mobile)
     for name, paths in figures.items():
         if paths:
             lines += [f"### {name}", ""]

@@ -38,3 +38,16 @@ def test_null_basis_is_orthonormal_and_in_the_null_space_along_the_run(egpm_run)
 def test_wheel_constraints_hold_under_task_space_control(egpm_run):
     _, arrays, _, _, _ = egpm_run
     assert np.abs(arrays["constraint_residual"]).max() < 1e-6
+
+
+def test_dls_baseline_is_one_yaml_field_away(tmp_path):
+    # The same schema with `controller: dls_gpm`: the baseline's own outputs are
+    # logged, the EGPM ones are not. The path starts at 0.42 m/s with the robot at
+    # rest: the error peaks (30 mm measured) and then converges.
+    _, arrays, meta, _, _ = run_scenario("mm_dls_gpm_tuned", tmp_path, duration=1.0,
+                                         plots=False, quiet=True)
+    assert meta["completed"]
+    assert "qdot_dls" in arrays and "null_basis" not in arrays
+    e = np.linalg.norm(arrays["task_error"], axis=1)
+    assert e.max() < 0.035 and e[-1] < 0.3 * e.max()
+    assert np.abs(arrays["constraint_residual"]).max() < 1e-6

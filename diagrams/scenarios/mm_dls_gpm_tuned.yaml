@@ -1,0 +1,14 @@
+# The baseline, tuned for this robot (ours): the printed law drifts in the null
+# space and alpha = 0.1 is far too large for w2 in N^2 (see README).
+kind: mobile_control
+description: "DLS-GPM baseline with our null-space term K_N = 10 and alpha = 0.001 (tuned)"
+duration: 20.0
+control_period: 0.001
+controller: dls_gpm
+dls:
+  alpha: 0.001  # ours: the paper's 0.1 asks for tens of rad/s with w2 in N^2
+  K_D: [10.0, 10.0, 10.0]
+  K_P: [25.0, 25.0, 25.0]
+  delta: 0.05
+  lambda_max: 0.07
+  K_N: 10.0  # ours: (I - J#J) K_N (qdot_dls - qdot) steers the self-motion
