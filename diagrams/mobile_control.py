@@ -29,12 +29,11 @@ from systems.adaptive_neural_controller import AdaptiveNeuralController
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
 from systems.end_effector_trajectory import EndEffectorTrajectory
 from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
-from systems.mobile_manipulator import (ARM, NUM_REDUCED, WHEELS, ClosedFormKinematics,
-                                        MobileManipulatorModel)
+from systems.mobile_manipulator import (ARM, NUM_REDUCED, WHEELS, ClosedFormCentreOfMass,
+                                        ClosedFormKinematics, MobileManipulatorModel)
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
                                           build_objectives)
-from systems.support_forces import (MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective,
-                                    tip_over_objective_gradient)
+from systems.support_forces import MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
 from systems.wheel_constraints import DEFAULT_DRIFT_RATE
 
@@ -186,10 +185,7 @@ def objective_model(model, kinematics):
     """The robot's callables for the secondary objectives: closed-form
     kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
     from the quasi-static centre-of-mass model)."""
-    quasi_static = QuasiStaticSupport(model)
-
-    def tip_over_gradient(zeta):
-        return tip_over_objective_gradient(*quasi_static(zeta))
+    quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
     params = model.params
     return ObjectiveModel(
         num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
@@ -197,7 +193,7 @@ def objective_model(model, kinematics):
         joint_position_indices=list(range(ARM.start, ARM.stop)),
         joint_reduced_indices=[2, 3, 4],
         joint_lower=list(params.arm_lower_limits), joint_upper=list(params.arm_upper_limits),
-        tip_over_value=tip_over_objective, tip_over_gradient=tip_over_gradient)
+        tip_over_value=tip_over_objective, tip_over_gradient=quasi_static.tip_over_gradient)
 
 
 def BuildMobileControlDiagram(scenario, meshcat=None):

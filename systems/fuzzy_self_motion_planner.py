@@ -66,11 +66,11 @@ def singularity_margin(w1, w1_safe):
 def tip_over_margin(support_forces):
     """u2 = max(min(N) / N̄, 0) (ours): 1 when the wheels share the load evenly,
     0 when one is about to lift off (or the mean load N̄ is not positive)."""
-    N = np.asarray(support_forces, dtype=float)
-    mean = N.mean()
+    N = [float(n) for n in support_forces]
+    mean = sum(N) / len(N)
     if not mean > 0.0:
         return 0.0
-    return max(N.min() / mean, 0.0)
+    return max(min(N) / mean, 0.0)
 
 
 @njit(cache=True)

@@ -403,6 +403,67 @@ def arm_on_base_jacobian_derivatives(zeta, geometry, dJ, step=1e-6):
                 dJ[k, a, j] = (Jp[a, j] - Jm[a, j]) / (2.0 * step)
 
 
+@njit(cache=True)
+def arm_on_base_centre_of_mass(zeta, masses, points, out_com, out_jacobian):
+    """The robot's centre of mass p_PoCm in P (3) and ∂p_PoCm/∂q (3×5), in
+    closed form for the reference robot's structure: fixed bodies (platform,
+    wheels, column — on the yaw axis) and two links (upper arm, forearm) with
+    their centres at mid-length.
+
+    masses = [m_fixed, m_2, m_3]; points = [fixed centre x, y, z (of the fixed
+    bodies together), shoulder x, z (in P), l2, l3].
+    """
+    m0, m2, m3 = masses[0], masses[1], masses[2]
+    cx, cy, cz, sx, sz, l2, l3 = points[0], points[1], points[2], points[3], points[4], \
+        points[5], points[6]
+    q1, q2, q3 = zeta[5], zeta[6], zeta[7]
+    c1, s1 = math.cos(q1), math.sin(q1)
+    c2, s2, c23, s23 = math.cos(q2), math.sin(q2), math.cos(q2 + q3), math.sin(q2 + q3)
+    M = m0 + m2 + m3
+    # Horizontal reach ρ and height ζ of the two link centres from the shoulder.
+    rho2, h2 = 0.5 * l2 * c2, 0.5 * l2 * s2
+    rho3, h3 = l2 * c2 + 0.5 * l3 * c23, l2 * s2 + 0.5 * l3 * s23
+    rho = (m2 * rho2 + m3 * rho3) / M  # mass-weighted, per unit of total mass
+    h = (m2 * h2 + m3 * h3) / M
+    m_arm = (m2 + m3) / M
+    out_com[0] = (m0 * cx) / M + m_arm * sx + rho * c1
+    out_com[1] = (m0 * cy) / M + rho * s1
+    out_com[2] = (m0 * cz) / M + m_arm * sz + h
+    # ∂ρ/∂q2 = −h (each link: d(l cos)/dq = −l sin), ∂h/∂q2 = ρ; only the forearm
+    # moves with q3.
+    drho3 = -(m3 * 0.5 * l3 * s23) / M
+    dh3 = (m3 * 0.5 * l3 * c23) / M
+    for a in range(3):
+        out_jacobian[a, 0] = 0.0  # wheel rotations do not move Cm in P
+        out_jacobian[a, 1] = 0.0
+    out_jacobian[0, 2], out_jacobian[1, 2], out_jacobian[2, 2] = -rho * s1, rho * c1, 0.0
+    out_jacobian[0, 3], out_jacobian[1, 3], out_jacobian[2, 3] = -h * c1, -h * s1, rho
+    out_jacobian[0, 4], out_jacobian[1, 4], out_jacobian[2, 4] = drho3 * c1, drho3 * s1, dh3
+
+
+class ClosedFormCentreOfMass:
+    """ζ → (p_PoCm (3), ∂p_PoCm/∂q (3×5)) by `arm_on_base_centre_of_mass`, for
+    the controllers' hot paths; tested against the plant for the reference robot."""
+
+    def __init__(self, params=REFERENCE_ROBOT):
+        r, (h1, l2, l3) = params.wheel_radius, params.link_lengths
+        m_col = params.link_masses[0]
+        fixed = [(params.platform_mass, np.array(params.platform_com)),
+                 (2 * params.wheel_mass, np.array([0.0, 0.0, r])),
+                 (m_col, np.array(params.arm_base) + [0.0, 0.0, 0.5 * h1])]
+        m0 = sum(m for m, _ in fixed)
+        centre = sum(m * p for m, p in fixed) / m0
+        self.mass = m0 + params.link_masses[1] + params.link_masses[2]
+        self._masses = np.array([m0, params.link_masses[1], params.link_masses[2]])
+        self._points = np.array([*centre, params.arm_base[0], params.arm_base[2] + h1, l2, l3])
+
+    def __call__(self, zeta):
+        com, jacobian = np.empty(3), np.empty((3, NUM_REDUCED))
+        arm_on_base_centre_of_mass(np.ascontiguousarray(zeta, dtype=float), self._masses,
+                                   self._points, com, jacobian)
+        return com, jacobian
+
+
 class MobileManipulatorModel:
     """The robot's plant with its own context: end-effector kinematics, the
     reduced Jacobian and the reduced dynamics at a given ζ (and q̇).

@@ -44,10 +44,12 @@ import inspect
 from typing import Callable, Optional
 
 import numpy as np
+from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from systems.fuzzy_self_motion_planner import singularity_margin, tip_over_margin
+from systems.small_linalg import cholesky_solve
 
 JACOBIAN_FD_STEP = 1e-5
 # Relative size below which a gradient entry is round-off (ObjectiveSet.evaluate).
@@ -59,19 +61,40 @@ GRADIENT_ZERO_TOL = 1e-9
 
 def manipulability(J):
     """w1 = sqrt(det(J Jᵀ)); 0 where round-off makes the determinant ≤ 0."""
-    d = np.linalg.det(J @ J.T)
-    return float(np.sqrt(d)) if d > 0.0 else 0.0
+    return manipulability_and_gradient(J, np.zeros((0,) + J.shape))[0]
 
 
 def manipulability_gradient(J, dJ):
     """∂w1/∂q_j = w1 Σ_ab (J^†)_ba (∂J/∂q_j)_ab, for dJ (n, m, n) with dJ[j] = ∂J/∂q_j.
     Zero where w1 = 0."""
+    return manipulability_and_gradient(J, dJ)[1]
+
+
+def manipulability_and_gradient(J, dJ):
+    """(w1, ∂w1/∂q) in one compiled pass ((J^†)ᵀ = (JJᵀ)⁻¹J by Cholesky)."""
+    J = np.ascontiguousarray(J, dtype=float)
+    gradient = np.empty(dJ.shape[0])
+    w = _manipulability_kernel(J, np.ascontiguousarray(dJ, dtype=float), gradient)
+    return w, gradient
+
+
+@njit(cache=True)
+def _manipulability_kernel(J, dJ, gradient):
+    m, n = J.shape
     A = J @ J.T
-    d = np.linalg.det(A)
-    if not d > 0.0:
-        return np.zeros(dJ.shape[0])
-    pinv_t = np.linalg.solve(A, J)  # (J^†)ᵀ = A⁻¹ J
-    return np.sqrt(d) * np.einsum("ab,jab->j", pinv_t, dJ)
+    X = np.empty((m, n))
+    gradient[:] = 0.0
+    det = np.linalg.det(A)
+    if not det > 0.0 or not cholesky_solve(A, J, X):  # (J^†)ᵀ = A⁻¹ J
+        return 0.0
+    w = np.sqrt(det)
+    for j in range(dJ.shape[0]):
+        s = 0.0
+        for a in range(m):
+            for b in range(n):
+                s += X[a, b] * dJ[j, a, b]
+        gradient[j] = w * s
+    return w
 
 
 def jacobian_derivatives_fd(kinematics, zeta, tangent=None, step=JACOBIAN_FD_STEP):
@@ -139,7 +162,7 @@ class Manipulability:
         else:
             S = self._tangent(zeta) if self._tangent is not None else None
             dJ = jacobian_derivatives_fd(self._kinematics, zeta, S)
-        return manipulability(J), manipulability_gradient(J, dJ)
+        return manipulability_and_gradient(J, dJ)
 
     def margin(self, zeta, w, support_forces=None):
         return singularity_margin(w, self.w1_safe)

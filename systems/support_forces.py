@@ -68,9 +68,10 @@ def quasi_static_support_force_gradient(com_jacobian, mass, gravity, C_inv):
 
 
 def tip_over_objective(N):
-    """w2 = −(1/3) Σ (N_i − N̄)² (N²)."""
-    d = np.asarray(N) - np.mean(N)
-    return -(d @ d) / 3.0
+    """w2 = −(1/3) Σ (N_i − N̄)² (N²), for the three support forces."""
+    a, b, c = float(N[0]), float(N[1]), float(N[2])
+    mean = (a + b + c) / 3.0
+    return -((a - mean) ** 2 + (b - mean) ** 2 + (c - mean) ** 2) / 3.0
 
 
 def tip_over_objective_gradient(N, dN):
@@ -96,19 +97,47 @@ def support_forces_into(wrench, C_inv, threshold, N, objective, lift_off):
 
 class QuasiStaticSupport:
     """N_qs(ζ) and ∂N_qs/∂q (3×5) for a systems.mobile_manipulator
-    MobileManipulatorModel, with the support matrix and the mass computed once."""
+    MobileManipulatorModel, with the support matrix and the mass computed once.
 
-    def __init__(self, model):
-        self._model = model
+    centre_of_mass: optional ζ → (p_PoCm, ∂p_PoCm/∂q), for example the closed
+    form `ClosedFormCentreOfMass` (default: the model's plant).
+    """
+
+    def __init__(self, model, centre_of_mass=None):
+        self._centre_of_mass = centre_of_mass or model.centre_of_mass_and_jacobian_in_platform
         self._C_inv = np.linalg.inv(support_matrix(model.params.contact_points))
         self._mass = model.plant.CalcTotalMass(model.context)
         self._gravity = model.params.gravity
 
     def __call__(self, zeta):
-        com, com_jacobian = self._model.centre_of_mass_and_jacobian_in_platform(zeta)
+        com, com_jacobian = self._centre_of_mass(zeta)
         return (quasi_static_support_forces(com, self._mass, self._gravity, self._C_inv),
                 quasi_static_support_force_gradient(com_jacobian, self._mass, self._gravity,
                                                     self._C_inv))
+
+    def tip_over_gradient(self, zeta):
+        """∂w2/∂q (5) of the quasi-static w2, in one compiled step."""
+        com, com_jacobian = self._centre_of_mass(zeta)
+        out = np.empty(com_jacobian.shape[1])
+        quasi_static_tip_over_gradient(com, com_jacobian, self._mass * self._gravity,
+                                       self._C_inv, out)
+        return out
+
+
+@njit(cache=True)
+def quasi_static_tip_over_gradient(com, com_jacobian, mg, C_inv, out):
+    """out = ∂w2/∂q = −(2/3) Σ_i (N_i − N̄) ∂N_i/∂q with the quasi-static
+    N = C⁻¹ [m g, m g y_c, −m g x_c] and ∂N = C⁻¹ [0; m g ∂y_c; −m g ∂x_c]."""
+    N = np.empty(3)
+    for i in range(3):
+        N[i] = C_inv[i, 0] * mg + C_inv[i, 1] * mg * com[1] - C_inv[i, 2] * mg * com[0]
+    mean = (N[0] + N[1] + N[2]) / 3.0
+    for j in range(out.shape[0]):
+        g = 0.0
+        for i in range(3):
+            dN = C_inv[i, 1] * mg * com_jacobian[1, j] - C_inv[i, 2] * mg * com_jacobian[0, j]
+            g += (N[i] - mean) * dN
+        out[j] = -(2.0 / 3.0) * g
 
 
 def quasi_static_support_forces_of(model, zeta):

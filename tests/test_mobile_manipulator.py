@@ -353,3 +353,16 @@ def test_closed_form_jacobian_derivatives_match_the_plant():
         fd = (model.reduced_jacobian(zeta + h * S[:, k])
               - model.reduced_jacobian(zeta - h * S[:, k])) / (2 * h)
         np.testing.assert_allclose(dJ[k], fd, atol=1e-8)
+
+
+def test_closed_form_centre_of_mass_matches_the_plant():
+    from systems.mobile_manipulator import ClosedFormCentreOfMass, MobileManipulatorModel
+    model, closed_form = MobileManipulatorModel(), ClosedFormCentreOfMass()
+    assert closed_form.mass == pytest.approx(model.plant.CalcTotalMass(model.context))
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        zeta = rng.uniform(-3, 3, size=8)
+        com, jacobian = closed_form(zeta)
+        expected_com, expected_jacobian = model.centre_of_mass_and_jacobian_in_platform(zeta)
+        np.testing.assert_allclose(com, expected_com, atol=1e-14)
+        np.testing.assert_allclose(jacobian, expected_jacobian, atol=1e-14)

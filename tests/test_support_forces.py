@@ -218,3 +218,21 @@ def test_a_degenerate_support_polygon_is_refused():
     plant.Finalize()
     with pytest.raises(RobotDataError, match="^field 'castor_position' .* degenerate"):
         SupportForces(plant, dataclasses.replace(REFERENCE_ROBOT, castor_position=(0.0, 0.3)))
+
+
+def test_compiled_tip_over_gradient_is_the_quasi_static_one():
+    # The fused kernel against the plain chain N_qs, ∂N_qs → ∂w2/∂q, and both
+    # against a central difference of the quasi-static w2 along ζ̇ = S̄ e_j.
+    from systems.mobile_manipulator import ClosedFormCentreOfMass, MobileManipulatorModel
+    from systems.support_forces import QuasiStaticSupport, tip_over_objective, tip_over_objective_gradient
+    model = MobileManipulatorModel()
+    support = QuasiStaticSupport(model, ClosedFormCentreOfMass())
+    zeta = np.array([0.2, -0.1, 0.4, 0.5, -0.3, 0.6, 0.4, -0.7])
+    plain = tip_over_objective_gradient(*support(zeta))
+    np.testing.assert_allclose(support.tip_over_gradient(zeta), plain, rtol=1e-12, atol=1e-9)
+    S = model.reduced_velocity_matrix(zeta)
+    h = 1e-6
+    for j in range(5):
+        up = tip_over_objective(support(zeta + h * S[:, j])[0])
+        down = tip_over_objective(support(zeta - h * S[:, j])[0])
+        assert plain[j] == pytest.approx((up - down) / (2 * h), rel=1e-6, abs=1e-6)
