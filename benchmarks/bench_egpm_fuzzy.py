@@ -21,8 +21,6 @@ loaded and the systems evaluated once before timing.
 """
 
 import argparse
-import os
-import platform
 import statistics
 import time
 
@@ -32,19 +30,8 @@ from pydrake.systems.framework import DiagramBuilder
 from systems.egpm_resolver import EgpmResolution, EgpmResolver
 from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner, plan_self_motion
 from systems.planar_arm import PlanarTaskKinematics
+from common import machine
 
-
-def machine():
-    cpu = "unknown CPU"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.machine()}, "
-            f"Python {platform.python_version()}")
 
 
 def chain(n):
@@ -185,7 +172,7 @@ def main():
     raw, _ = time_case(n, n_s, args.steps, continuity="raw_svd")
     plan, step, kin = time_kernels(n, n_s, args.steps)
     print(f"mobile-manipulator size (n = {n}, m = 3, n_s = {n_s}, blocks [1, 1]):")
-    print(f"  resolver step + planner step (target ≤ 60 µs):")
+    print("  resolver step + planner step (target ≤ 60 µs):")
     print(f"    the controller's 7 pulls + update:   {pulled:6.1f} µs")
     print(f"    every output (11 ports) + update:    {total:6.1f} µs")
     print(f"    every output, raw SVD option:        {raw:6.1f} µs")

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from bench_planar import machine
+from common import machine
 from diagrams.run import KINDS
 from diagrams.scenario_io import load_scenario, with_duration
 from diagrams.simulate import simulate

@@ -16,8 +16,6 @@ comparison.
 
 import argparse
 import dataclasses
-import os
-import platform
 import statistics
 import time
 
@@ -30,20 +28,8 @@ from diagrams.scenario_io import load_scenario
 from diagrams.simulate import simulate
 from systems.mobile_manipulator import AddMobileManipulator, MobileManipulatorModel
 from systems.wheel_constraints import WheelConstraints
+from common import machine
 
-
-def machine():
-    cpu = "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()} "
-            f"{platform.machine()}, Python {platform.python_version()}")
 
 
 def per_call_us(fn, calls=2000, batches=25):

@@ -10,7 +10,6 @@ source through their ports, so it includes Drake's port overhead.
 """
 
 import argparse
-import platform
 import statistics
 import time
 import timeit
@@ -24,23 +23,11 @@ from diagrams.simulate import simulate
 from systems.multipriority_controller import MultiPriorityController, multipriority_control_step
 from systems.multipriority_resolver import TaskResolution, resolve_recursive
 from systems.planar_arm import PlanarRegressor, PlanarTaskKinematics
+from common import machine
 
 SCENARIOS = ["planar_nonlinear", "planar_nonlinear_uncertain", "planar_adaptive",
              "planar_adaptive_damped"]
 
-
-def machine():
-    cpu = "unknown CPU"
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    import os
-    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.machine()}, " \
-           f"Python {platform.python_version()}"
 
 
 class StepTimer:

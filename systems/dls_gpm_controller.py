@@ -77,7 +77,7 @@ from pydrake.systems.framework import LeafSystem
 from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
                                         PLATFORM_BODY, MobileManipulatorModel,
                                         fill_reduced_velocity_matrix, joint_damping)
-from systems.small_linalg import damped_right_pinv
+from systems.small_linalg import damped_right_pinv, gram_into
 from systems.support_forces import (quasi_static_support_force_gradient,
                                     quasi_static_support_forces, support_matrix,
                                     tip_over_objective_gradient)
@@ -109,15 +109,9 @@ def damping_schedule(sigma_min, delta, lambda_max):
 @njit(cache=True)
 def smallest_singular_value(J):
     """σ_min of J (m × n, m ≤ n) as √λ_min(J Jᵀ) (0 where round-off makes it < 0)."""
-    m, n = J.shape
+    m = J.shape[0]
     G = np.empty((m, m))
-    for i in range(m):
-        for j in range(i + 1):
-            s = 0.0
-            for p in range(n):
-                s += J[i, p] * J[j, p]
-            G[i, j] = s
-            G[j, i] = s
+    gram_into(J, G)
     e = np.linalg.eigvalsh(G)[0]
     return math.sqrt(e) if e > 0.0 else 0.0
 

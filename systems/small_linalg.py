@@ -44,6 +44,19 @@ def cholesky_solve(G, rhs, out):
 
 
 @njit(cache=True)
+def gram_into(A, G):
+    """G = A Aᵀ for A (m, n), symmetric (m, m)."""
+    m, n = A.shape
+    for i in range(m):
+        for j in range(i + 1):
+            s = 0.0
+            for p in range(n):
+                s += A[i, p] * A[j, p]
+            G[i, j] = s
+            G[j, i] = s
+
+
+@njit(cache=True)
 def damped_right_pinv(A, damping_sq, out):
     """out (n, m) = Aᵀ (A Aᵀ + λ² I)⁻¹ for A (m, n).
 
@@ -53,13 +66,8 @@ def damped_right_pinv(A, damping_sq, out):
     """
     m, n = A.shape
     G = np.empty((m, m))
+    gram_into(A, G)
     for i in range(m):
-        for j in range(i + 1):
-            s = 0.0
-            for p in range(n):
-                s += A[i, p] * A[j, p]
-            G[i, j] = s
-            G[j, i] = s
         G[i, i] += damping_sq
     X = np.empty((m, n))
     if cholesky_solve(G, np.ascontiguousarray(A), X):

@@ -84,7 +84,6 @@ def set_state(diagram, context, plant, source, x, u):
 def newton_euler_support_forces(plant, plant_context):
     """N from Σ over bodies of m (a_Cm − g) and İ ω terms, moments about O_m in P
     (independent of the reaction-force computation)."""
-    W = plant.world_frame()
     g = np.array([0.0, 0.0, -G])
     X_WP = plant.GetBodyByName("platform").body_frame().CalcPoseInWorld(plant_context)
     p_WO = X_WP.translation()
