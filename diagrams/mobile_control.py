@@ -24,7 +24,7 @@ from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, Mo
 from diagrams.plots import mark_events, save_figure
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive)
-from diagrams.visualization import DESIRED_COLOR, draw_path
+from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
 from systems.adaptive_neural_controller import AdaptiveNeuralController
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
 from systems.end_effector_trajectory import EndEffectorTrajectory
@@ -216,6 +216,10 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         desired = start + np.column_stack([rates[0] * t, rates[1] * np.sin(p.rate_y * t),
                                            rates[2] * np.sin(p.rate_z * t)])
         draw_path(meshcat, "desired", desired, DESIRED_COLOR)
+        trail = builder.AddNamedSystem("end_effector_trail", PathTrail(
+            meshcat, "actual", lambda x: kinematics(x[:plant.num_positions()])[0],
+            plant.num_positions() + plant.num_velocities()))
+        builder.Connect(state, trail.get_input_port())
     try:
         objective_set = build_objectives(scenario.objectives, objective_model(model, kinematics))
     except ValueError as e:

@@ -16,7 +16,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive)
-from diagrams.visualization import DESIRED_COLOR, add_meshcat, draw_path
+from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
 from systems.multipriority_resolver import RESOLVER_METHODS, MultiPriorityResolver
 from systems.planar_arm import (PAPER_ARM, URDF_PATH, PlanarRegressor, PlanarTaskKinematics,
@@ -200,6 +200,11 @@ def BuildPlanarDiagram(scenario, meshcat=None):
             path = np.array([references(t)[0][:2] for t in samples])
             draw_path(meshcat, "desired", np.column_stack([path, np.zeros(len(path))]),
                       DESIRED_COLOR)
+        lengths = np.asarray(PAPER_ARM.lengths)
+        trail = builder.AddNamedSystem("end_effector_trail", PathTrail(
+            meshcat, "actual", lambda x: np.append(end_effector_position(x[:n], lengths), 0.0),
+            2 * n))
+        builder.Connect(state, trail.get_input_port())
     diagram = builder.Build()
     diagram.set_name("planar_multipriority")
     info = {

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer, Rgba, StartMeshcat
+from pydrake.systems.framework import LeafSystem
 
 _MESHCAT = None
 
@@ -57,3 +58,29 @@ def write_diagram_picture(diagram, stem):
     subprocess.run(["dot", "-Tsvg", str(dot_path), "-o", str(svg_path)], check=True)
     return svg_path
 
+
+
+class PathTrail(LeafSystem):
+    """Draws the path of a point of the robot in Meshcat while the simulation
+    runs (a polyline under /paths/<name>, redrawn every period).
+
+    .. pydrake_system::
+
+        name: PathTrail
+        input_ports:
+        - plant_state
+    """
+
+    def __init__(self, meshcat, name, point_of_state, state_size, period=0.05, rgba=None):
+        super().__init__()
+        self._meshcat, self._name = meshcat, name
+        self._point = point_of_state
+        self._rgba = rgba or ACTUAL_COLOR
+        self._points = []
+        self._state_port = self.DeclareVectorInputPort("plant_state", state_size)
+        self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
+
+    def _publish(self, context):
+        self._points.append(self._point(self._state_port.Eval(context)))
+        if len(self._points) > 1:
+            draw_path(self._meshcat, self._name, np.array(self._points), self._rgba)
