@@ -162,12 +162,12 @@ class MobileDiagram:
     visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
 
 
-def mobile_paths(arrays):
-    """What to draw in Meshcat: the end effector's desired and actual paths in
-    task-space runs, the platform's path otherwise (T, 3)."""
+def mobile_path(arrays):
+    """What to draw in Meshcat (T, 3): the end effector's path in task-space
+    runs, the platform's otherwise."""
     if "end_effector" in arrays:
-        return {"desired": arrays["x_d"], "actual": arrays["end_effector"]}
-    return {"actual": np.column_stack([arrays["q"][:, :2], np.zeros(len(arrays["q"]))])}
+        return arrays["end_effector"]
+    return np.column_stack([arrays["q"][:, :2], np.zeros(len(arrays["q"]))])
 
 
 def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold, meshcat=None):

@@ -216,10 +216,8 @@ def BuildPlanarDiagram(scenario, meshcat=None):
                          np.concatenate([scenario.q0, scenario.v0]), info, visualizer)
 
 
-def planar_paths(arrays):
-    """Desired and actual end-effector paths (T, 3), for drawing."""
+def planar_path(arrays):
+    """The end effector's path (T, 3) in the results, for drawing."""
     tip = end_effector_position(arrays["q"], arrays["link_lengths"])
-    zeros = np.zeros((len(tip), 1))
-    return {"desired": np.hstack([arrays["x_d"][:, :2], zeros]),
-            "actual": np.hstack([tip, zeros])}
+    return np.hstack([tip, np.zeros((len(tip), 1))])
 

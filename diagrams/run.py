@@ -5,11 +5,11 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.mobile import (BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, mobile_paths,
+from diagrams.mobile import (BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, mobile_path,
                              plot_mobile_open_loop)
 from diagrams.mobile_control import (BuildMobileControlDiagram, MobileControlScenario,
                                      plot_mobile_control)
-from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_paths
+from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_path
 from diagrams.plots import plot_planar
 from diagrams.scenario_io import load_scenario, with_duration
 from diagrams.simulate import save_results, simulate
@@ -24,15 +24,15 @@ class ScenarioKind:
     schema: type
     build: object  # (scenario, meshcat=None) → built diagram (see diagrams.simulate)
     plot: object  # (arrays, meta, out_dir, stem) → list of figure paths
-    paths: object = None  # arrays → {"desired": (T, 3), "actual": (T, 3)} to draw
+    path: object = None  # arrays → the robot's path (T, 3), drawn in Meshcat at the end
 
 
 KINDS = {
-    "planar": ScenarioKind(PlanarScenario, BuildPlanarDiagram, plot_planar, planar_paths),
+    "planar": ScenarioKind(PlanarScenario, BuildPlanarDiagram, plot_planar, planar_path),
     "mobile_open_loop": ScenarioKind(MobileOpenLoopScenario, BuildMobileOpenLoopDiagram,
-                                     plot_mobile_open_loop, mobile_paths),
+                                     plot_mobile_open_loop, mobile_path),
     "mobile_control": ScenarioKind(MobileControlScenario, BuildMobileControlDiagram,
-                                   plot_mobile_control, mobile_paths),
+                                   plot_mobile_control, mobile_path),
 }
 
 
@@ -63,8 +63,8 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
     save_results(results_path, arrays, meta)
     figures = kind.plot(arrays, meta, out_dir, scenario_id) if plots else []
     if viewer:
-        if kind.paths is not None:
-            draw_path(viewer, "actual", kind.paths(arrays)["actual"], ACTUAL_COLOR)
+        if kind.path is not None:  # the logged path, over the live trail
+            draw_path(viewer, "actual", kind.path(arrays), ACTUAL_COLOR)
         save_replay(viewer, built.visualizer, out_dir / f"{scenario_id}_replay.html")
     return scenario_id, arrays, meta, results_path, figures
 
