@@ -352,6 +352,7 @@ def plot_mobile_control(arrays, meta, out_dir, stem):
     w2 = arrays["tip_over_objective"][:, 0]
     axes[1].plot(t, w2, "C1", label="$w_2$")
     axes[1].set(xlabel="t (s)", ylabel="$w_2$ (N$^2$)")
+    axes[1].legend(fontsize=8, loc="lower left")
     twin = axes[1].twinx()
     for i, label in enumerate(["$N_L$", "$N_R$", "$N_C$"]):
         twin.plot(t, arrays["support_forces"][:, i], color=f"C{i + 2}", lw=0.8, label=label)
