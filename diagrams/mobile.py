@@ -64,16 +64,16 @@ class MobileRobotConfig:
 
 
 @dc.dataclass
-class MobileOpenLoopScenario:
-    """An open-loop run of the mobile manipulator, each field overridable."""
+class MobileRun:
+    """The fields every mobile-manipulator scenario has."""
 
-    # Scenario family; selects this schema.
-    kind: str = "mobile_open_loop"
+    # Scenario family; selects the schema.
+    kind: str = ""
     # One line for the report.
     description: str = ""
     # Simulated time (s).
     duration: float = 10.0
-    # Control period h of the joint-space controller (s).
+    # Control period h of the controller (s).
     control_period: float = 0.001
     # Period of the signal loggers (s).
     log_period: float = 0.01
@@ -81,6 +81,38 @@ class MobileOpenLoopScenario:
     robot: MobileRobotConfig = dc.field(default_factory=MobileRobotConfig)
     # α, the wheel constraints' drift-correction rate (1/s): A ξ̇ decays as e^(−α t).
     drift_rate: float = DEFAULT_DRIFT_RATE
+    # A normal force below this (N) is a lift-off; the run stops there.
+    lift_off_threshold: float = 0.0
+    # How often the lift-off check evaluates the support forces (s of
+    # simulated time); 0 checks after every integration step.
+    lift_off_check_period: float = 0.0
+    # A run whose joint speed exceeds this (rad/s), or turns non-finite, is
+    # stopped and reported as diverged.
+    max_joint_speed: float = 50.0
+    # Integrator and accuracy of the continuous plant.
+    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
+
+    def validate_run(self):
+        """Checks the common fields; ScenarioError naming the field."""
+        require_positive("duration", self.duration)
+        require_positive("control_period", self.control_period)
+        require_positive("log_period", self.log_period)
+        self.robot.parameters()
+        require_nonnegative("drift_rate", self.drift_rate)
+        if not math.isfinite(self.lift_off_threshold):
+            raise ScenarioError(f"field 'lift_off_threshold' must be finite, "
+                                f"got {self.lift_off_threshold}")
+        require_nonnegative("lift_off_check_period", self.lift_off_check_period)
+        require_positive("max_joint_speed", self.max_joint_speed)
+        require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
+        require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
+
+
+@dc.dataclass
+class MobileOpenLoopScenario(MobileRun):
+    """An open-loop run of the mobile manipulator, each field overridable."""
+
+    kind: str = "mobile_open_loop"
     # Drive profile: the window opens at start_time (s), ramps up over ramp_time (s),
     # starts ramping down at stop_time (s) over stop_ramp_time (s).
     start_time: float = 1.0
@@ -99,30 +131,16 @@ class MobileOpenLoopScenario:
     # Arm PD gains, diagonals of K_P (N m/rad) and K_D (N m s/rad).
     arm_kp: list[float] = dc.field(default_factory=lambda: [300.0, 400.0, 200.0])
     arm_kd: list[float] = dc.field(default_factory=lambda: [30.0, 40.0, 20.0])
-    # A normal force below this (N) is a lift-off; the run stops there.
-    lift_off_threshold: float = 0.0
-    # How often the lift-off check evaluates the support forces (s of
-    # simulated time); 0 checks after every integration step.
-    lift_off_check_period: float = 0.0
-    # A run whose joint speed exceeds this (rad/s), or turns non-finite, is
-    # stopped and reported as diverged.
-    max_joint_speed: float = 50.0
-    # Integrator and accuracy of the continuous plant.
-    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
 
     def validate(self):
-        require_positive("duration", self.duration)
-        require_positive("control_period", self.control_period)
-        require_positive("log_period", self.log_period)
-        self.robot.parameters()
-        require_nonnegative("drift_rate", self.drift_rate)
+        self.validate_run()
         require_nonnegative("start_time", self.start_time)
         require_positive("ramp_time", self.ramp_time)
         require_positive("stop_ramp_time", self.stop_ramp_time)
         if not (math.isfinite(self.stop_time) and self.stop_time >= self.start_time + self.ramp_time):
             raise ScenarioError(f"field 'stop_time' must be ≥ start_time + ramp_time = "
                                 f"{self.start_time + self.ramp_time:g}, got {self.stop_time}")
-        for name in ("forward_speed", "yaw_rate", "lift_off_threshold"):
+        for name in ("forward_speed", "yaw_rate"):
             if not math.isfinite(getattr(self, name)):
                 raise ScenarioError(f"field '{name}' must be finite, got {getattr(self, name)}")
         require_nonnegative("wheel_gain", self.wheel_gain)
@@ -134,10 +152,6 @@ class MobileOpenLoopScenario:
         require_positive("arm_kp", self.arm_kp)
         require_length("arm_kd", self.arm_kd, 3)
         require_nonnegative("arm_kd", self.arm_kd)
-        require_nonnegative("lift_off_check_period", self.lift_off_check_period)
-        require_positive("max_joint_speed", self.max_joint_speed)
-        require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
-        require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
 
     def profile(self):
         return DriveAndSwing(

@@ -15,11 +15,10 @@ import dataclasses as dc
 import math
 
 import numpy as np
-from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
-from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRobotConfig,
+from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRun,
                              mobile_info, mobile_loggers, plot_mobile_open_loop)
 from diagrams.plots import mark_events, save_figure
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
@@ -35,7 +34,6 @@ from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, Seconda
                                           build_objectives)
 from systems.support_forces import MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
-from systems.wheel_constraints import DEFAULT_DRIFT_RATE
 
 CONTROLLERS = ("rannc", "dls_gpm")
 # q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the plant's velocity vector ζ̇.
@@ -100,23 +98,12 @@ class DlsGains:
 
 
 @dc.dataclass
-class MobileControlScenario:
-    """A task-space run of the mobile manipulator, each field overridable."""
+class MobileControlScenario(MobileRun):
+    """A task-space run of the mobile manipulator, each field overridable
+    (the common fields are MobileRun's)."""
 
-    # Scenario family; selects this schema.
     kind: str = "mobile_control"
-    # One line for the report.
-    description: str = ""
-    # Simulated time (s).
     duration: float = 20.0
-    # Control period h (s) of resolver and controller.
-    control_period: float = 0.001
-    # Period of the signal loggers (s).
-    log_period: float = 0.01
-    # The robot.
-    robot: MobileRobotConfig = dc.field(default_factory=MobileRobotConfig)
-    # α, the wheel constraints' drift-correction rate (1/s).
-    drift_rate: float = DEFAULT_DRIFT_RATE
     # Desired end-effector path.
     path: EndEffectorPath = dc.field(default_factory=EndEffectorPath)
     # "rannc" (EGPM + fuzzy planner + RANNC) or "dls_gpm" (the baseline).
@@ -134,21 +121,9 @@ class MobileControlScenario:
     self_motion_speed_scale: float = 1.0
     rannc: RanncGains = dc.field(default_factory=RanncGains)
     dls: DlsGains = dc.field(default_factory=DlsGains)
-    # A normal force below this (N) is a lift-off; the run stops there.
-    lift_off_threshold: float = 0.0
-    # Lift-off check period (s of simulated time); 0 checks every step.
-    lift_off_check_period: float = 0.0
-    # A run whose joint speed exceeds this (rad/s), or turns non-finite, stops.
-    max_joint_speed: float = 50.0
-    # Integrator and accuracy of the continuous plant.
-    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
 
     def validate(self):
-        require_positive("duration", self.duration)
-        require_positive("control_period", self.control_period)
-        require_positive("log_period", self.log_period)
-        self.robot.parameters()
-        require_nonnegative("drift_rate", self.drift_rate)
+        self.validate_run()
         require_length("path.start", self.path.start, 3)
         require_choice("controller", self.controller, CONTROLLERS)
         if len(self.objectives) != NUM_REDUCED - 3:
@@ -175,10 +150,6 @@ class MobileControlScenario:
         require_positive("dls.delta", d.delta)
         require_nonnegative("dls.lambda_max", d.lambda_max)
         require_nonnegative("dls.K_N", d.K_N)
-        require_nonnegative("lift_off_check_period", self.lift_off_check_period)
-        require_positive("max_joint_speed", self.max_joint_speed)
-        require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
-        require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
 
 
 def objective_model(model, kinematics):
