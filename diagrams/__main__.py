@@ -32,6 +32,9 @@ def main(argv=None):
 
     try:
         if args.scenario == "reproduce":
+            if args.duration is not None or args.meshcat:
+                raise ScenarioError("--duration and --meshcat apply to one scenario; "
+                                    "reproduce runs the papers' scenarios as they are")
             from diagrams.report import reproduce
             report = reproduce(args.out, plots=not args.no_plots)
             print(f"report: {report}")

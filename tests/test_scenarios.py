@@ -67,6 +67,7 @@ def test_cli_prints_one_line_and_exits_2(tmp_path, capsys):
     assert err.count("\n") == 0 and "K" in err
     assert main(["no_such_scenario"]) == 2
     assert main([PLANAR, "--duration", "-3"]) == 2
+    assert main(["reproduce", "--duration", "1"]) == 2  # not silently ignored
 
 
 def test_cli_runs_a_short_scenario(tmp_path):
