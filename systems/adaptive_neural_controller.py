@@ -45,11 +45,9 @@ class NetworkWeights:
     @staticmethod
     def from_flat(vector, num_networks, num_hidden, num_inputs):
         K, H, I = num_networks, num_hidden, num_inputs
-        sizes = np.cumsum([K * H * I, K * H, K * H])
-        return NetworkWeights(vector[:sizes[0]].reshape(K, H, I),
-                              vector[sizes[0]:sizes[1]].reshape(K, H),
-                              vector[sizes[1]:sizes[2]].reshape(K, H),
-                              vector[sizes[2]:])
+        a, b = K * H * I, K * H * (I + 1)
+        return NetworkWeights(vector[:a].reshape(K, H, I), vector[a:b].reshape(K, H),
+                              vector[b:b + K * H].reshape(K, H), vector[b + K * H:])
 
 
 def network_forward(weights, x):
@@ -145,7 +143,8 @@ class AdaptiveNeuralController(LeafSystem):
                                                        (Lambda, K_P, K_I, K_robust))
         self._gamma = float(gamma)
         self._h = control_period
-        self._B_inv = np.eye(n) if input_matrix_inverse is None else np.asarray(
+        # (S̄ᵀB)⁻¹; None is the identity (the reference robot), skipped in the step.
+        self._B_inv = None if input_matrix_inverse is None else np.asarray(
             input_matrix_inverse, float)
         self._boundary_layer = float(boundary_layer)
         self._adapt = adapt
@@ -189,7 +188,9 @@ class AdaptiveNeuralController(LeafSystem):
         integral = context.get_discrete_state(self._integral_index).value()
         force = rannc_task_force(h_nn, r, integral, self._K_P, self._K_I, self._K,
                                  self._boundary_layer)
-        tau = self._B_inv @ (J_E.T @ force)
+        tau = force @ J_E  # J_Eᵀ F
+        if self._B_inv is not None:
+            tau = self._B_inv @ tau
         if self._adapt and h > 0.0:
             adapt_weights(weights, hidden, x_in, r, self._gamma, h)
         discrete_state.set_value(self._integral_index, integral + h * r)
