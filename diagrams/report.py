@@ -183,8 +183,9 @@ def reproduce(out_dir="out", plots=True):
     """Runs every paper scenario, writes results, figures and out/report.md."""
     out_dir = Path(out_dir)
     # Warm-up: load the compiled kernels so that real-time factors are steady-state.
-    run_scenario(PLANAR_SCENARIOS[0], out_dir / "warm_up", duration=0.01, plots=False,
-                 quiet=True)
+    for name in [PLANAR_SCENARIOS[0]] + [n for n in ("mm_open_loop", "mm_egpm_fuzzy_nn_tuned",
+                                                     "mm_dls_gpm_tuned") if n in scenario_ids()]:
+        run_scenario(name, out_dir / "warm_up", duration=0.01, plots=False, quiet=True)
     results, figures, summaries = {}, {}, []
     for name in PLANAR_SCENARIOS:
         scenario_id, arrays, meta, _, paths = run_scenario(name, out_dir, plots=plots)
