@@ -75,12 +75,10 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
 from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
-                                        PLATFORM_BODY, MobileManipulatorModel,
+                                        ClosedFormCentreOfMass, MobileManipulatorModel,
                                         fill_reduced_velocity_matrix, joint_damping)
 from systems.small_linalg import damped_right_pinv, gram_into
-from systems.support_forces import (quasi_static_support_force_gradient,
-                                    quasi_static_support_forces, support_matrix,
-                                    tip_over_objective_gradient)
+from systems.support_forces import QuasiStaticSupport, tip_over_objective_gradient
 
 TASK_DIM = 3
 
@@ -269,14 +267,11 @@ class DlsGpmModelTerms:
         self._ctx = model.context
         self._E = plant.GetFrameByName(END_EFFECTOR_FRAME)
         self._W = plant.world_frame()
-        self._P = plant.GetBodyByName(PLATFORM_BODY).body_frame()
         self._zero3 = np.zeros(3)
         self._r = float(model.params.wheel_radius)
         self._b = float(model.params.half_track)
         self._damping = joint_damping(plant)
-        self._C_inv = np.linalg.inv(support_matrix(model.params.contact_points))
-        self._mass = float(plant.CalcTotalMass(self._ctx))
-        self._g = float(model.params.gravity)
+        self._quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
         self._state = np.zeros(2 * NUM_POSITIONS)
         self._v = self._state[NUM_POSITIONS:]
         self.S_bar = np.zeros((NUM_POSITIONS, NUM_REDUCED))
@@ -294,7 +289,7 @@ class DlsGpmModelTerms:
         self._v[:] = self.S_bar @ self.qdot
         plant.SetPositionsAndVelocities(ctx, self._state)
         kV = JacobianWrtVariable.kV
-        E, W, P = self._E, self._W, self._P
+        E, W = self._E, self._W
         J_zeta = plant.CalcJacobianTranslationalVelocity(ctx, kV, E, self._zero3, W, W)
         self.x = E.CalcPoseInWorld(ctx).translation()
         self.J = J_zeta @ self.S_bar
@@ -305,14 +300,8 @@ class DlsGpmModelTerms:
             ctx, kV, E, self._zero3, W, W)[:, 0] + J_zeta @ self._Sdot_w)
         self.M = plant.CalcMassMatrix(ctx)
         self.gravity = plant.CalcGravityGeneralizedForces(ctx)
-        # Quasi-static support forces and ∂w2/∂q (as support_forces.*_of, sharing
-        # the kinematics): centre of mass and its Jacobian in P.
-        X_PW = P.CalcPoseInWorld(ctx).inverse()
-        com_P = X_PW @ plant.CalcCenterOfMassPositionInWorld(ctx)
-        com_J = plant.CalcJacobianCenterOfMassTranslationalVelocity(ctx, kV, P, P)[:, 3:]
-        self.support_forces = quasi_static_support_forces(com_P, self._mass, self._g,
-                                                          self._C_inv)
-        dN = quasi_static_support_force_gradient(com_J, self._mass, self._g, self._C_inv)
+        # Quasi-static support forces and ∂w2/∂q (closed-form centre of mass).
+        self.support_forces, dN = self._quasi_static(zeta)
         self.tip_over_gradient = tip_over_objective_gradient(self.support_forces, dN)
         return self
 
