@@ -113,52 +113,37 @@ class MobileOpenLoopScenario(MobileRun):
     """An open-loop run of the mobile manipulator, each field overridable."""
 
     kind: str = "mobile_open_loop"
-    # Drive profile: the window opens at start_time (s), ramps up over ramp_time (s),
-    # starts ramping down at stop_time (s) over stop_ramp_time (s).
-    start_time: float = 1.0
-    ramp_time: float = 1.5
-    stop_time: float = 7.5
-    stop_ramp_time: float = 1.5
-    # Platform forward speed (m/s) and yaw rate (rad/s) inside the window: an arc
-    # of radius forward_speed / yaw_rate.
-    forward_speed: float = 0.5
-    yaw_rate: float = 0.4
+    # Drive window, platform speed and yaw rate, arm swing (see DriveAndSwing).
+    profile: DriveAndSwing = dc.field(default_factory=DriveAndSwing)
     # K_w, wheel-speed gain (N m s/rad).
     wheel_gain: float = 20.0
-    # Arm swing q_d = s(t) a sin(2π f (t − start_time)): amplitude a (rad), f (Hz).
-    arm_amplitude: list[float] = dc.field(default_factory=lambda: [0.8, 0.4, -0.6])
-    arm_frequency: float = 0.2
     # Arm PD gains, diagonals of K_P (N m/rad) and K_D (N m s/rad).
     arm_kp: list[float] = dc.field(default_factory=lambda: [300.0, 400.0, 200.0])
     arm_kd: list[float] = dc.field(default_factory=lambda: [30.0, 40.0, 20.0])
 
     def validate(self):
         self.validate_run()
-        require_nonnegative("start_time", self.start_time)
-        require_positive("ramp_time", self.ramp_time)
-        require_positive("stop_ramp_time", self.stop_ramp_time)
-        if not (math.isfinite(self.stop_time) and self.stop_time >= self.start_time + self.ramp_time):
-            raise ScenarioError(f"field 'stop_time' must be ≥ start_time + ramp_time = "
-                                f"{self.start_time + self.ramp_time:g}, got {self.stop_time}")
+        p = self.profile
+        require_nonnegative("profile.start_time", p.start_time)
+        require_positive("profile.ramp_time", p.ramp_time)
+        require_positive("profile.stop_ramp_time", p.stop_ramp_time)
+        if not (math.isfinite(p.stop_time) and p.stop_time >= p.start_time + p.ramp_time):
+            raise ScenarioError(f"field 'profile.stop_time' must be ≥ start_time + ramp_time "
+                                f"= {p.start_time + p.ramp_time:g}, got {p.stop_time}")
         for name in ("forward_speed", "yaw_rate"):
-            if not math.isfinite(getattr(self, name)):
-                raise ScenarioError(f"field '{name}' must be finite, got {getattr(self, name)}")
+            if not math.isfinite(getattr(p, name)):
+                raise ScenarioError(f"field 'profile.{name}' must be finite, "
+                                    f"got {getattr(p, name)}")
+        require_length("profile.arm_amplitude", p.arm_amplitude, 3)
+        if not all(math.isfinite(a) for a in p.arm_amplitude):
+            raise ScenarioError(f"field 'profile.arm_amplitude' must be finite, "
+                                f"got {p.arm_amplitude}")
+        require_nonnegative("profile.arm_frequency", p.arm_frequency)
         require_nonnegative("wheel_gain", self.wheel_gain)
-        require_length("arm_amplitude", self.arm_amplitude, 3)
-        if not all(math.isfinite(a) for a in self.arm_amplitude):
-            raise ScenarioError(f"field 'arm_amplitude' must be finite, got {self.arm_amplitude}")
-        require_nonnegative("arm_frequency", self.arm_frequency)
         require_length("arm_kp", self.arm_kp, 3)
         require_positive("arm_kp", self.arm_kp)
         require_length("arm_kd", self.arm_kd, 3)
         require_nonnegative("arm_kd", self.arm_kd)
-
-    def profile(self):
-        return DriveAndSwing(
-            start_time=self.start_time, ramp_time=self.ramp_time, stop_time=self.stop_time,
-            stop_ramp_time=self.stop_ramp_time, forward_speed=self.forward_speed,
-            yaw_rate=self.yaw_rate, arm_amplitude=tuple(self.arm_amplitude),
-            arm_frequency=self.arm_frequency)
 
 
 @dc.dataclass
@@ -267,7 +252,7 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     plant, wheels, support, params, visualizer = AddMobilePlant(
         builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat)
     controller = builder.AddNamedSystem("joint_space_controller", MobileJointSpaceController(
-        plant, scenario.profile(), scenario.wheel_gain, scenario.arm_kp, scenario.arm_kd,
+        plant, scenario.profile, scenario.wheel_gain, scenario.arm_kp, scenario.arm_kd,
         scenario.control_period, params))
     actuation = controller.GetOutputPort("actuation")
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))

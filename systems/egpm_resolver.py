@@ -58,7 +58,7 @@ from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from systems.small_linalg import damped_right_pinv
+from systems.small_linalg import damped_right_pinv, matmul_into
 
 NULL_SPACE_CONTINUITY = ("procrustes", "raw_svd")
 
@@ -221,13 +221,7 @@ def align_into(Z_raw, Z_prev, Z):
                 v += Z_prev[a, k] * Z_raw[b, k]
             M[a, b] = v
     U, _, Wt = np.linalg.svd(M)
-    R = U @ Wt
-    for a in range(p):
-        for k in range(n):
-            v = 0.0
-            for b in range(p):
-                v += R[a, b] * Z_raw[b, k]
-            Z[a, k] = v
+    matmul_into(U @ Wt, Z_raw, Z)
 
 
 @njit(cache=True)

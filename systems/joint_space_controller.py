@@ -17,7 +17,7 @@ in static equilibrium. Torques are saturated at the actuators' effort limits.
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -26,9 +26,9 @@ from pydrake.systems.framework import LeafSystem
 from systems.mobile_manipulator import NUM_POSITIONS, REFERENCE_ROBOT
 
 
-@dataclass(frozen=True)
+@dataclass
 class DriveAndSwing:
-    """The open-loop profile, SI units."""
+    """The open-loop profile, SI units (also the scenario's `profile` field)."""
 
     # t_on: the window opens (s); before it the robot is held at rest.
     start_time: float = 1.0
@@ -41,8 +41,9 @@ class DriveAndSwing:
     # Platform forward speed v_d (m/s) and yaw rate ω_d (rad/s) inside the window.
     forward_speed: float = 0.5
     yaw_rate: float = 0.4
-    # Arm swing amplitude a (rad, one per joint) and frequency f (Hz).
-    arm_amplitude: tuple = (0.8, 0.4, -0.6)
+    # Arm swing q_d = s(t) a sin(2π f (t − t_on)): amplitude a (rad, one per joint)
+    # and frequency f (Hz).
+    arm_amplitude: list[float] = field(default_factory=lambda: [0.8, 0.4, -0.6])
     arm_frequency: float = 0.2
 
 

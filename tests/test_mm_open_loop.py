@@ -41,7 +41,7 @@ def scenario(**overrides):
 
 def test_controller_reference_is_smooth_and_holds_the_robot_at_rest():
     profile = DriveAndSwing(start_time=1.0, ramp_time=0.5, stop_time=2.0, stop_ramp_time=0.4,
-                            forward_speed=0.5, yaw_rate=0.4, arm_amplitude=(0.8, 0.4, -0.6),
+                            forward_speed=0.5, yaw_rate=0.4, arm_amplitude=[0.8, 0.4, -0.6],
                             arm_frequency=0.7)
     p = profile_array(profile)
     h = 1e-6
@@ -157,8 +157,9 @@ def test_figures_are_drawn_from_the_results_file(run, tmp_path):
 def test_a_hard_stop_lifts_the_castor_and_stops_the_run():
     """Braking from 1 m/s in 0.1 s (arm held still) pitches the robot forward
     over its driving wheels: the castor's load goes below zero."""
-    s = scenario(duration=3.0, start_time=0.2, ramp_time=1.0, stop_time=1.5, stop_ramp_time=0.1,
-                 forward_speed=1.0, yaw_rate=0.0, wheel_gain=100.0, arm_amplitude=[0.0, 0.0, 0.0])
+    s = scenario(duration=3.0, wheel_gain=100.0, profile=DriveAndSwing(
+        start_time=0.2, ramp_time=1.0, stop_time=1.5, stop_ramp_time=0.1, forward_speed=1.0,
+        yaw_rate=0.0, arm_amplitude=[0.0, 0.0, 0.0]))
     arrays, meta = simulate(BuildMobileOpenLoopDiagram(s), s, "hard_stop", quiet=True)
     (event,) = meta["events"]
     assert event["type"] == "lift_off" and event["wheel"] == "castor"
@@ -184,7 +185,7 @@ def write_variant(tmp_path, replace, by):
     ("castor_position: [-0.45, 0.0]", "castor_position: [-0.45]", "robot.castor_position"),
     ("drift_rate: 50.0", "drift_rate: -1.0", "drift_rate"),
     ("arm_kp: [300.0, 400.0, 200.0]", "arm_kp: [300.0, 400.0]", "arm_kp"),
-    ("stop_time: 7.5", "stop_time: 1.5", "stop_time"),
+    ("stop_time: 7.5", "stop_time: 1.5", "profile.stop_time"),
 ])
 def test_bad_input_is_refused_with_one_line(tmp_path, capsys, replace, by, field):
     path = write_variant(tmp_path, replace, by)

@@ -14,17 +14,18 @@ robot:
   castor_position: [-0.45, 0.0]
 # alpha of the wheel constraints' drift correction (1/s).
 drift_rate: 50.0
-# Drive window: opens at 1 s, 1.5 s ramps, ramp down from 7.5 s: at rest again from 9 s.
-start_time: 1.0
-ramp_time: 1.5
-stop_time: 7.5
-stop_ramp_time: 1.5
-forward_speed: 0.5
-yaw_rate: 0.4
+profile:
+  # Drive window: opens at 1 s, 1.5 s ramps, ramp down from 7.5 s: at rest again from 9 s.
+  start_time: 1.0
+  ramp_time: 1.5
+  stop_time: 7.5
+  stop_ramp_time: 1.5
+  forward_speed: 0.5
+  yaw_rate: 0.4
+  # Arm swing q_d = s(t) a sin(2 pi f (t - 1)), rad and Hz.
+  arm_amplitude: [0.8, 0.4, -0.6]
+  arm_frequency: 0.2
 wheel_gain: 20.0
-# Arm swing q_d = s(t) a sin(2 pi f (t - 1)), rad and Hz.
-arm_amplitude: [0.8, 0.4, -0.6]
-arm_frequency: 0.2
 arm_kp: [300.0, 400.0, 200.0]
 arm_kd: [30.0, 40.0, 20.0]
 lift_off_threshold: 0.0
