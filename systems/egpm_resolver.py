@@ -436,8 +436,8 @@ class EgpmResolver(LeafSystem):
         reduced_speed_indices: q̇ = v[indices] (default: all of v, n = nv).
             The mobile manipulator: nζ = nv = 8, indices [3, 4, 5, 6, 7]
             (q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3]).
-        control_period: h (s); the resolver updates at t = h, 2h, … and holds
-            its outputs in between; t = 0 is the initialisation.
+        control_period: h (s); the resolver samples at t = 0 (initialisation),
+            h, 2h, … and holds its outputs in between.
         null_space_continuity: "procrustes" (default; ours) or "raw_svd"
             (the paper's SVD order, unaligned).
 
@@ -512,7 +512,10 @@ class EgpmResolver(LeafSystem):
                                     calc=self._calc_sample),
             {self.all_input_ports_ticket(), self.time_ticket(), self.xd_ticket()})
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(control_period, control_period, self._update)
+        # Offset 0, as every controller here: sample times k·h are then the same
+        # doubles in every system (an offset h gives h + k·h, an ulp away from
+        # (k + 1)·h: a tiny extra integrator step every few periods).
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         # The same update on request (CalcForcedDiscreteVariableUpdate), for tests and timing.
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv",

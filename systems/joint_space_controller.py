@@ -175,7 +175,10 @@ class MobileJointSpaceController(LeafSystem):
         self._tau_index = self.DeclareDiscreteState(5)
         self._error_index = self.DeclareDiscreteState(3)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(control_period, control_period, self._update)
+        # Offset 0, as every controller here: sample times k·h are then the same
+        # doubles in every system (an offset h gives h + k·h, an ulp away from
+        # (k + 1)·h: a tiny extra integrator step every few periods).
+        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareStateOutputPort("actuation", self._tau_index)
         self.DeclareStateOutputPort("arm_joint_error", self._error_index)
 
