@@ -6,7 +6,8 @@ With τ_all everything else that acts on the plant,
     τ_all = B sat(u) + τ_g(ζ) − C(ζ, ζ̇) ζ̇ − D ζ̇
 
 (actuation through the plant's actuation matrix, clamped to the actuators'
-effort limits as a continuous plant does; gravity; bias; joint damping), the
+effort limits as a continuous plant does; gravity; bias; joint damping; M, C ζ̇
+and τ_g from the plant's tree in compiled code, `systems.rigid_body_tree`), the
 constrained motion is
 
     M v̇ = τ_all + Āᵀ λ,    Ā v̇ + Ȧ v = −α Ā v,    Ā = [A(ξ) 0₃ₓ₃] (3×8),
@@ -31,6 +32,7 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from systems.mobile_manipulator import (NUM_POSITIONS, PHI, REFERENCE_ROBOT,
                                         constraint_bias, fill_constraint_matrix, joint_damping)
+from systems.rigid_body_tree import TreeModel, tree_dynamics
 from systems.small_linalg import cholesky_solve
 
 # Default drift-correction rate α (1/s): fast against the motion (≲ 10 rad/s),
@@ -39,17 +41,18 @@ DEFAULT_DRIFT_RATE = 50.0
 
 
 @njit(cache=True)
-def wheel_constraint_step(x, u, M, bias, gravity, model, work, force, lam, residual):
+def wheel_constraint_step(x, u, links, gravity, model, work, M, h, force, lam, residual):
     """Constraint force Āᵀλ, multipliers λ and residual A ξ̇ at one state.
 
     Args:
         x: plant state [ζ; ζ̇] (16).
         u: actuation (nu); clamped to ±effort_limit like the plant does.
-        M: mass matrix (8, 8); bias: C ζ̇ (8); gravity: τ_g (8).
+        links, gravity: the plant's `rigid_body_tree.TreeModel` (links, gravity).
         model: (8, nu + 2) = [B | D | p]: the actuation matrix B (8, nu), the
             joint damping diagonal D (8) and p = [r, b, α, effort limits (nu)].
         work: scratch (8, 20): Ā (rows 0–2, columns 0–7), [Āᵀ, τ_all] (8–11),
             M⁻¹ [Āᵀ, τ_all] (12–15), Ā M⁻¹ Āᵀ (rows 0–2, 16–18), λ (rows 0–2, 19).
+        M (8, 8), h (8): scratch, filled with M(ζ) and h = C ζ̇ − τ_g.
         force (8), lam (3), residual (3): outputs.
     Returns:
         False when M or Ā M⁻¹ Āᵀ is not numerically positive definite (the
@@ -57,6 +60,7 @@ def wheel_constraint_step(x, u, M, bias, gravity, model, work, force, lam, resid
     """
     n = M.shape[0]
     nu = u.shape[0]
+    tree_dynamics(x[:n], x[n:], links, gravity, M, h)
     B = model[:, :nu]
     damping = model[:, nu]
     params = model[:, nu + 1]
@@ -74,7 +78,7 @@ def wheel_constraint_step(x, u, M, bias, gravity, model, work, force, lam, resid
     fill_constraint_matrix(phi, r, b, A)
     rhs = work_rhs
     for i in range(n):  # τ_all = B sat(u) + τ_g − C v − D v
-        t = gravity[i] - bias[i] - damping[i] * v[i]
+        t = -h[i] - damping[i] * v[i]
         for j in range(nu):
             uj = min(max(u[j], -effort_limit[j]), effort_limit[j])
             t += B[i, j] * uj
@@ -134,7 +138,8 @@ class WheelConstraints(LeafSystem):
 
     Args:
         plant: the finalized continuous MultibodyPlant of the robot (the one
-            being simulated; this system keeps its own context of it).
+            being simulated; its tree, actuation matrix, damping and effort
+            limits are read once).
         params: robot data (wheel_radius r, half_track b), see
             systems.mobile_manipulator.MobileManipulatorParameters.
         drift_rate: α (1/s), the rate at which a residual A ξ̇ decays.
@@ -169,8 +174,7 @@ class WheelConstraints(LeafSystem):
             raise ValueError(f"the plant must have ζ ∈ R^{NUM_POSITIONS}, got "
                              f"{plant.num_positions()} positions")
         nu = plant.num_actuators()
-        self._plant = plant
-        self._plant_context = plant.CreateDefaultContext()
+        self._tree = TreeModel(plant)
         if nu + 3 > n:
             raise ValueError(f"the plant has {nu} actuators; at most {n - 3} fit the model array")
         effort_limit = np.array([plant.get_joint_actuator(i).effort_limit()
@@ -183,6 +187,7 @@ class WheelConstraints(LeafSystem):
                                          float(drift_rate), *effort_limit]
         self.drift_rate = float(drift_rate)
         self._work = np.zeros((n, n + 12))
+        self._M, self._h = np.zeros((n, n)), np.zeros(n)
 
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
         self._actuation_port = self.DeclareVectorInputPort("actuation", nu)
@@ -199,13 +204,10 @@ class WheelConstraints(LeafSystem):
     def _calc_values(self, context, abstract_value):
         x = self._state_port.Eval(context)
         u = self._actuation_port.Eval(context)
-        plant, plant_context = self._plant, self._plant_context
-        plant.SetPositionsAndVelocities(plant_context, x)
         values = abstract_value.get_mutable_value()
-        ok = wheel_constraint_step(
-            x, u, plant.CalcMassMatrix(plant_context), plant.CalcBiasTerm(plant_context),
-            plant.CalcGravityGeneralizedForces(plant_context), self._model, self._work,
-            values.force, values.multipliers, values.residual)
+        ok = wheel_constraint_step(x, u, self._tree.links, self._tree.gravity, self._model,
+                                   self._work, self._M, self._h, values.force,
+                                   values.multipliers, values.residual)
         if not ok:
             raise RuntimeError(f"WheelConstraints: the constrained mass matrix is singular at "
                                f"t = {context.get_time():.4f} s, state {x.tolist()}")
