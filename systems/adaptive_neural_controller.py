@@ -52,8 +52,11 @@ class NetworkWeights:
 
 def network_forward(weights, x):
     """ĥ (K,) and the hidden activations h = tanh(W_ih x + θ_h) (K, N_h)."""
-    hidden = np.tanh(weights.W_ih @ x + weights.theta_h)
-    return (hidden * weights.w_ho).sum(axis=1) + weights.theta_o, hidden
+    K, H, _ = weights.W_ih.shape
+    out, hidden = np.empty(K), np.empty((K, H))
+    _forward(weights.W_ih, weights.theta_h, weights.w_ho, weights.theta_o,
+             np.asarray(x, dtype=float), out, hidden)
+    return out, hidden
 
 
 def adapt_weights(weights, hidden, x, r, gamma, h):
@@ -63,13 +66,49 @@ def adapt_weights(weights, hidden, x, r, gamma, h):
     ∂f_k/∂W_ih,ji = w_ho,j (1 − h_j²) x_i, all at the weights before the step.
     `gamma` is Γ (one gain for all weights).
     """
-    _adapt(weights.W_ih, weights.theta_h, weights.w_ho, weights.theta_o, hidden, x,
-           h * gamma * r)
+    _adapt(weights.W_ih, weights.theta_h, weights.w_ho, weights.theta_o, hidden,
+           np.asarray(x, dtype=float), h * gamma * np.asarray(r, dtype=float))
 
 
-# A single compiled pass over the K·N_h·N_in weights (28 000 for the paper's
-# networks); numpy needs a temporary of that size and three passes.
 @njit(cache=True)
+def robust_term(r, boundary_layer):
+    """sgn(r) as in the paper (boundary_layer = 0), or the saturation r/φ
+    clipped to ±1 within a boundary layer φ > 0."""
+    if boundary_layer > 0.0:
+        return np.minimum(np.maximum(r / boundary_layer, -1.0), 1.0)
+    return np.sign(r)
+
+
+@njit(cache=True)
+def rannc_task_force(h_nn, r, integral_r, K_P, K_I, K_robust, boundary_layer):
+    """The bracket of Eq. 21: ĥ_NN − K_I ∫r − K_P r − K sgn(r) (diagonal gains)."""
+    return h_nn - K_I * integral_r - K_P * r - K_robust * robust_term(r, boundary_layer)
+
+
+# Compiled passes over the K·N_h·N_in weights (28 000 for the paper's networks):
+# numpy needs temporaries of that size and several passes. Reassociation lets
+# the compiler vectorise the sums over the inputs (same results run to run).
+_VECTORISE = {"reassoc", "contract"}
+
+
+@njit(cache=True, fastmath=_VECTORISE)
+def _forward(W_ih, theta_h, w_ho, theta_o, x, out, hidden):
+    K, H, I = W_ih.shape
+    for k in range(K):
+        for j in range(H):
+            a = theta_h[k, j]
+            for i in range(I):
+                a += W_ih[k, j, i] * x[i]
+            hidden[k, j] = a
+    for k in range(K):
+        s = theta_o[k]
+        for j in range(H):
+            hidden[k, j] = np.tanh(hidden[k, j])
+            s += hidden[k, j] * w_ho[k, j]
+        out[k] = s
+
+
+@njit(cache=True, fastmath=_VECTORISE)
 def _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
     K, H, I = W_ih.shape
     for k in range(K):
@@ -82,17 +121,56 @@ def _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
                 W_ih[k, j, i] -= back * x[i]
 
 
-def robust_term(r, boundary_layer):
-    """sgn(r) as in the paper (boundary_layer = 0), or the saturation r/φ
-    clipped to ±1 within a boundary layer φ > 0."""
-    if boundary_layer > 0.0:
-        return np.clip(r / boundary_layer, -1.0, 1.0)
-    return np.sign(r)
+@njit(cache=True)
+def rannc_step(weights, state, speeds, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J_E, gains, params,
+               integral, tau, h_nn, r, hidden):
+    """One control step of RANNC (Eqs. 21–28), everything in place.
 
-
-def rannc_task_force(h_nn, r, integral_r, K_P, K_I, K_robust, boundary_layer):
-    """The bracket of Eq. 21: ĥ_NN − K_I ∫r − K_P r − K sgn(r) (diagonal gains)."""
-    return h_nn - K_I * integral_r - K_P * r - K_robust * robust_term(r, boundary_layer)
+    Args:
+        weights: the K networks' weights, flat as `NetworkWeights.flat` (updated
+            by Eq. 28 when params[3] ≠ 0).
+        state: plant state [ζ; ζ̇] (2 nζ); speeds: indices of q̇ in ζ̇ (n).
+        x_E, xd_E, x_Ed, xd_Ed, xdd_Ed: extended task and its desired values (n
+            each); J_E (n n, row-major).
+        gains: rows Λ, K_P, K_I, K, and (S̄ᵀB)⁻¹ below them ((4 + n), n).
+        params: [h (s), Γ, φ (boundary layer), adapt (0/1)].
+        integral: ∫r dt (n), advanced by h r; tau: τ (n); h_nn: ĥ_NN (n);
+        r: filtered error (n); hidden: scratch (n, N_h).
+    """
+    n = r.shape[0]
+    nq = state.shape[0] // 2
+    H = hidden.shape[1]
+    I = nq + n + 3 * n
+    x_in = np.empty(I)  # [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed]
+    for i in range(nq):
+        x_in[i] = state[i]
+    for a in range(n):
+        x_in[nq + a] = state[nq + speeds[a]]
+        x_in[nq + n + a] = x_Ed[a]
+        x_in[nq + 2 * n + a] = xd_Ed[a]
+        x_in[nq + 3 * n + a] = xdd_Ed[a]
+        # r = ẋ_E − ẋ_r, ẋ_r = ẋ_Ed − Λ (x_E − x_Ed)
+        r[a] = xd_E[a] - (xd_Ed[a] - gains[0, a] * (x_E[a] - x_Ed[a]))
+    a1, a2 = n * H * I, n * H * (I + 1)
+    W_ih = weights[:a1].reshape((n, H, I))
+    theta_h = weights[a1:a2].reshape((n, H))
+    w_ho = weights[a2:a2 + n * H].reshape((n, H))
+    theta_o = weights[a2 + n * H:]
+    _forward(W_ih, theta_h, w_ho, theta_o, x_in, h_nn, hidden)
+    force = rannc_task_force(h_nn, r, integral, gains[1], gains[2], gains[3], params[2])
+    for a in range(n):  # τ = (S̄ᵀB)⁻¹ J_Eᵀ F
+        s = 0.0
+        for b in range(n):
+            g = 0.0
+            for c in range(n):
+                g += J_E[c * n + b] * force[c]
+            s += gains[4 + a, b] * g
+        tau[a] = s
+    h = params[0]
+    if params[3] != 0.0 and h > 0.0:
+        _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x_in, h * params[1] * r)
+    for a in range(n):
+        integral[a] += h * r[a]
 
 
 class AdaptiveNeuralController(LeafSystem):
@@ -134,20 +212,17 @@ class AdaptiveNeuralController(LeafSystem):
                  input_matrix_inverse=None, boundary_layer=0.0, adapt=True):
         super().__init__()
         n = len(Lambda)
-        self._n = n
-        self._nq = num_positions
-        self._speeds = np.asarray(reduced_speed_indices, dtype=int)
+        self._speeds = np.asarray(reduced_speed_indices, dtype=np.int64)
         num_inputs = num_positions + len(self._speeds) + 3 * n
-        self._shape = (n, num_hidden, num_inputs)
-        self._Lambda, self._K_P, self._K_I, self._K = (np.asarray(g, float) for g in
-                                                       (Lambda, K_P, K_I, K_robust))
-        self._gamma = float(gamma)
-        self._h = control_period
-        # (S̄ᵀB)⁻¹; None is the identity (the reference robot), skipped in the step.
-        self._B_inv = None if input_matrix_inverse is None else np.asarray(
+        # Rows Λ, K_P, K_I, K and (S̄ᵀB)⁻¹ (identity by default: the reference robot).
+        B_inv = np.eye(n) if input_matrix_inverse is None else np.asarray(
             input_matrix_inverse, float)
-        self._boundary_layer = float(boundary_layer)
-        self._adapt = adapt
+        self._gains = np.vstack([np.asarray(g, float).reshape(1, n) for g in
+                                 (Lambda, K_P, K_I, K_robust)] + [B_inv.reshape(n, n)])
+        self._params = np.array([control_period, gamma, boundary_layer, float(bool(adapt))])
+        self._initial_params = self._params.copy()
+        self._initial_params[0] = 0.0  # the first sample: no integration, no adaptation
+        self._hidden = np.empty((n, num_hidden))  # scratch
 
         # [ζ; ζ̇]: the mobile plant has as many velocities as positions.
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * num_positions)
@@ -163,37 +238,26 @@ class AdaptiveNeuralController(LeafSystem):
         self._r_index = self.DeclareDiscreteState(n)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
+        # The same update on request (CalcForcedDiscreteVariableUpdate), for tests and timing.
+        self.DeclareForcedDiscreteUpdateEvent(self._update)
         self.DeclareStateOutputPort("actuation", self._tau_index)
         self.DeclareStateOutputPort("network_output", self._h_index)
         self.DeclareStateOutputPort("filtered_error", self._r_index)
 
     def _initialize(self, context, discrete_state):
-        self._update(context, discrete_state, step=0.0)
+        self._step(context, discrete_state, self._initial_params)
 
-    def _update(self, context, discrete_state, step=None):
-        h = self._h if step is None else step
-        state = self._state_port.Eval(context)
-        zeta = state[:self._nq]
-        qd = state[self._nq:][self._speeds]
-        x_E, xd_E, x_Ed, xd_Ed, xdd_Ed = (p.Eval(context) for p in self._task_ports)
-        J_E = self._J_E_port.Eval(context).reshape(self._n, self._n)
+    def _update(self, context, discrete_state):
+        self._step(context, discrete_state, self._params)
 
-        r = xd_E - (xd_Ed - self._Lambda * (x_E - x_Ed))
-        x_in = np.concatenate([zeta, qd, x_Ed, xd_Ed, xdd_Ed])
-        # discrete_state starts as a copy of the current state: update the
-        # weights in place (views into it), without copying 30 000 numbers.
-        weights = NetworkWeights.from_flat(
-            discrete_state.get_mutable_value(self._weights_index), *self._shape)
-        h_nn, hidden = network_forward(weights, x_in)
-        integral = context.get_discrete_state(self._integral_index).value()
-        force = rannc_task_force(h_nn, r, integral, self._K_P, self._K_I, self._K,
-                                 self._boundary_layer)
-        tau = force @ J_E  # J_Eᵀ F
-        if self._B_inv is not None:
-            tau = self._B_inv @ tau
-        if self._adapt and h > 0.0:
-            adapt_weights(weights, hidden, x_in, r, self._gamma, h)
-        discrete_state.set_value(self._integral_index, integral + h * r)
-        discrete_state.set_value(self._tau_index, tau)
-        discrete_state.set_value(self._h_index, h_nn)
-        discrete_state.set_value(self._r_index, r)
+    def _step(self, context, discrete_state, params):
+        # discrete_state starts as a copy of the current state: the kernel
+        # updates it in place (views), without copying 30 000 weights again.
+        rannc_step(discrete_state.get_mutable_value(self._weights_index),
+                   self._state_port.Eval(context), self._speeds,
+                   *(p.Eval(context) for p in self._task_ports), self._J_E_port.Eval(context),
+                   self._gains, params,
+                   discrete_state.get_mutable_value(self._integral_index),
+                   discrete_state.get_mutable_value(self._tau_index),
+                   discrete_state.get_mutable_value(self._h_index),
+                   discrete_state.get_mutable_value(self._r_index), self._hidden)

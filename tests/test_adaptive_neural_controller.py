@@ -5,7 +5,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkWeights,
-                                                adapt_weights, network_forward, robust_term)
+                                                adapt_weights, network_forward,
+                                                rannc_task_force, robust_term)
 
 rng = np.random.default_rng(11)
 K, H, I = 5, 7, 28
@@ -113,3 +114,27 @@ def test_boundary_layer_is_a_saturation():
     r = np.array([-1.0, -0.01, 0.0, 0.02, 3.0])
     np.testing.assert_array_equal(robust_term(r, 0.0), np.sign(r))
     np.testing.assert_allclose(robust_term(r, 0.05), [-1, -0.2, 0, 0.4, 1])
+
+
+def test_a_control_step_is_the_papers_laws_in_order():
+    """One update of the system = Eqs. 21–23 with the plain functions, then Eq. 28."""
+    controller = make_controller(adapt=True, boundary_layer=0.05)
+    context, v = fixed_inputs(controller)
+    integral = rng.normal(size=5)
+    context.SetDiscreteState(1, integral)
+    state = controller.AllocateDiscreteVariables()
+    controller.CalcForcedDiscreteVariableUpdate(context, state)
+
+    weights = NetworkWeights.from_flat(context.get_discrete_state(0).value().copy(), 5, 200, 28)
+    r = v["xdot_E"] - (v["xdot_Ed"] - 2.0 * (v["x_E"] - v["x_Ed"]))
+    x_in = np.concatenate([v["plant_state"][:8], v["plant_state"][8:][[3, 4, 5, 6, 7]],
+                           v["x_Ed"], v["xdot_Ed"], v["xddot_Ed"]])
+    h_nn, hidden = network_forward(weights, x_in)
+    force = rannc_task_force(h_nn, r, integral, np.full(5, 25.0), np.full(5, 10.0),
+                             np.full(5, 10.0), 0.05)
+    np.testing.assert_allclose(state.get_value(2), v["J_E"].reshape(5, 5).T @ force, rtol=1e-12)
+    np.testing.assert_allclose(state.get_value(3), h_nn, rtol=1e-12)
+    np.testing.assert_allclose(state.get_value(4), r, rtol=1e-12)
+    np.testing.assert_allclose(state.get_value(1), integral + 1e-3 * r, rtol=1e-12)
+    adapt_weights(weights, hidden, x_in, r, 0.01, 1e-3)
+    np.testing.assert_allclose(state.get_value(0), weights.flat(), rtol=1e-12, atol=1e-15)
