@@ -1,9 +1,12 @@
 """The mobile manipulator (seed 000) as a Drake diagram: the open-loop run.
 
-    MobileJointSpaceController ──► MultibodyPlant (base + wheels + 3-DOF arm) ──► SupportForces
-          ▲ plant state   │ actuation   ▲ applied generalized force    │ reaction forces
-          │               ▼             │                              │
-          └───────────── WheelConstraints ◄── plant state ─────────────┘
+    MobileJointSpaceController ──► MultibodyPlant (base + wheels + 3-DOF arm)
+          ▲ plant state   │ actuation   ▲ applied generalized force Āᵀλ   │ plant state
+          │               ▼             │                                 │
+          └────────────── WheelConstraints ◄──────────────────────────────┘
+                                │ ground_wrench
+                                ▼
+                          SupportForces
 
 The robot starts at rest in static equilibrium (wheels unpowered, arm held by
 gravity compensation at q_a = 0), then drives a curve while the arm swings,
@@ -192,12 +195,12 @@ def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold, meshcat=None)
     wheels = builder.AddNamedSystem("wheel_constraints",
                                     WheelConstraints(plant, params, drift_rate))
     support = builder.AddNamedSystem("support_forces",
-                                     SupportForces(plant, params, lift_off_threshold))
+                                     SupportForces(params, lift_off_threshold))
     state = plant.get_state_output_port()
     builder.Connect(state, wheels.GetInputPort("plant_state"))
     builder.Connect(wheels.GetOutputPort("constraint_force"),
                     plant.get_applied_generalized_force_input_port())
-    builder.Connect(plant.get_reaction_forces_output_port(), support.GetInputPort("reaction_forces"))
+    builder.Connect(wheels.GetOutputPort("ground_wrench"), support.GetInputPort("ground_wrench"))
     visualizer = None
     if meshcat is not None:
         visualizer = add_meshcat(builder, scene_graph, meshcat)

@@ -2,7 +2,7 @@
 Drake diagram: EGPM + fuzzy planner + RANNC, or the DLS-GPM baseline.
 
   EndEffectorTrajectory ─► EgpmResolver ◄─ FuzzySelfMotionPlanner ◄─ SecondaryObjectives ◄─ SupportForces
-                               │ x_E … J_E                                  ▲ plant state        ▲ reaction forces
+                               │ x_E … J_E                                  ▲ plant state        ▲ ground_wrench
                                ▼                                            │                    │
                        AdaptiveNeuralController ──► MultibodyPlant ◄── WheelConstraints ─────────┘
                        (or DlsGpmController, fed by EndEffectorTrajectory)

@@ -24,7 +24,7 @@ origin o_k and centre of mass offset c_k = R_k com_k,
 and back from the leaves, f_k = F_k + Σ f_child, n_k = N_k + c_k × F_k +
 Σ (n_child + (o_child − o_k) × f_child), τ_k = z_k · n_k (revolute) or z_k · f_k
 (prismatic). h is one pass with v, v̇ = 0 and the base acceleration −g; M is
-the sum of the links' centre-of-mass Jacobian terms (`_mass_matrix`).
+the sum of the links' centre-of-mass Jacobian terms (`tree_mass_matrix`).
 """
 
 import numpy as np
@@ -139,7 +139,7 @@ def _cross_add(a, b, out, scale):
 
 
 @njit(cache=True)
-def _kinematics(q, links, R, o, z, c, inertia):
+def tree_kinematics(q, links, R, o, z, c, inertia):
     """World rotation R, origin o, joint axis z, centre-of-mass offset c and
     rotational inertia about the centre of mass (world axes) of every link."""
     n = q.shape[0]
@@ -192,9 +192,11 @@ def _kinematics(q, links, R, o, z, c, inertia):
 
 
 @njit(cache=True)
-def _rnea(links, o, z, c, inertia, qd, qdd, base_acceleration, tau, work):
+def tree_rnea(links, o, z, c, inertia, qd, qdd, base_acceleration, tau, work):
     """τ = M q̈ + C q̇ (+ the gravity term for base_acceleration = −g).
-    work: scratch (n, 15): ω, α, a, f, n of every link."""
+    work: scratch (n, 15): ω, α, a, f, n of every link; afterwards f[k], n[k]
+    (columns 9–14, world axes, n about o_k) are the wrench that link k's parent
+    exerts on the subtree of k (`link_wrench`)."""
     n = qd.shape[0]
     w, al, ac, f, m = work[:, 0:3], work[:, 3:6], work[:, 6:9], work[:, 9:12], work[:, 12:15]
     d, wd, wc = np.empty(3), np.empty(3), np.empty(3)
@@ -261,7 +263,7 @@ def _rnea(links, o, z, c, inertia, qd, qdd, base_acceleration, tau, work):
 
 
 @njit(cache=True)
-def _mass_matrix(links, o, z, c, inertia, M):
+def tree_mass_matrix(links, o, z, c, inertia, M):
     """M = Σ_b m_b J_vbᵀ J_vb + J_ωbᵀ I_b J_ωb over the links b, with the
     centre-of-mass Jacobian columns of b's ancestors i: revolute J_ω = z_i,
     J_v = z_i × (p_b − o_i); prismatic J_ω = 0, J_v = z_i."""
@@ -317,6 +319,18 @@ def tree_dynamics(q, v, links, gravity, M, h):
     z = np.empty((n, 3))
     c = np.empty((n, 3))
     inertia = np.empty((n, 3, 3))
-    _kinematics(q, links, R, o, z, c, inertia)
-    _rnea(links, o, z, c, inertia, v, np.zeros(n), -gravity, h, np.empty((n, 15)))
-    _mass_matrix(links, o, z, c, inertia, M)
+    tree_kinematics(q, links, R, o, z, c, inertia)
+    tree_rnea(links, o, z, c, inertia, v, np.zeros(n), -gravity, h, np.empty((n, 15)))
+    tree_mass_matrix(links, o, z, c, inertia, M)
+
+
+@njit(cache=True)
+def link_wrench(R, work, k, out):
+    """out = [f; n] (6), the wrench on the subtree of link k from its parent
+    after a `tree_rnea` pass (n about k's origin), in link k's axes."""
+    for a in range(3):
+        f, m = 0.0, 0.0
+        for e in range(3):
+            f += R[k, e, a] * work[k, 9 + e]
+            m += R[k, e, a] * work[k, 12 + e]
+        out[a], out[3 + a] = f, m

@@ -13,17 +13,19 @@ nothing to M_x, M_y). For the reference robot this is N_L + N_R + N_C = F_z,
 b N_L − b N_R = M_x, 0.45 N_C = M_y. C is invertible unless the contacts are
 collinear (MobileManipulatorParameters.validate refuses that).
 
-The dynamic N comes from the plant's joint reaction forces (Drake's
-MultibodyPlant computes them for continuous plants too, from the current
-accelerations — checked by experiment with pydrake 1.51 and, in the tests,
-against a Newton–Euler sum over the bodies; so they include the inertial
-forces of arm and base and the wheel-constraint forces applied to the plant).
-The wheel constraints act through generalized forces Āᵀλ, i.e. on the planar
-joint (a force at O_m and a yaw moment) and as internal wheel-joint torques,
-not as forces at the contact points. Either way the external wrench they add
-is a horizontal force in the ground plane z = 0 (the height of O_m) plus a
-yaw moment, with no moment about horizontal axes through O_m, and the same
-generalized force; so the out-of-plane part, and hence N, is the same. The quasi-static N uses the
+The dynamic N comes from that out-of-plane wrench with the constrained
+accelerations, which WheelConstraints computes in the same pass as the
+constraint forces (a Newton–Euler pass over the plant's tree, the
+`ground_wrench` output): it includes the inertial forces of arm and base.
+The tests check it against the plant's own joint reaction force at the base
+joint and against an independent Newton–Euler sum over the bodies with the
+plant's accelerations. The wheel constraints act through generalized forces
+Āᵀλ, i.e. on the planar joint (a force at O_m and a yaw moment) and as
+internal wheel-joint torques, not as forces at the contact points. Either way
+the external wrench they add is a horizontal force in the ground plane z = 0
+(the height of O_m) plus a yaw moment, with no moment about horizontal axes
+through O_m, and the same generalized force; so the out-of-plane part, and
+hence N, is the same. The quasi-static N uses the
 centre of mass only, N_qs = C⁻¹ m g [1, y_c, −x_c]ᵀ; its gradient is what the
 tip-over objective's gradient may use.
 
@@ -39,7 +41,7 @@ from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from systems.mobile_manipulator import BASE_JOINT_NAME, PLATFORM_BODY, REFERENCE_ROBOT, WHEEL_NAMES
+from systems.mobile_manipulator import REFERENCE_ROBOT, WHEEL_NAMES
 
 
 def support_matrix(contacts):
@@ -167,12 +169,10 @@ class _SupportValues:
 
 
 class SupportForces(LeafSystem):
-    """Normal forces of the three ground contacts from the plant's reaction
-    force at the planar base joint.
+    """Normal forces of the three ground contacts from the out-of-plane part
+    of the planar base joint's reaction wrench.
 
     Args:
-        plant: the finalized MultibodyPlant of the robot (for the base joint's
-            index and frames; no context is kept).
         params: robot data (contact points), see MobileManipulatorParameters.
         lift_off_threshold: a normal force below this (N) counts as lift-off.
 
@@ -180,36 +180,26 @@ class SupportForces(LeafSystem):
 
         name: SupportForces
         input_ports:
-        - reaction_forces
+        - ground_wrench
         output_ports:
         - support_forces
         - tip_over_objective
         - lift_off
 
-    ``reaction_forces`` is the plant's get_reaction_forces_output_port()
-    (abstract: one SpatialForce per joint). ``support_forces`` is N = [N_L,
+    ``ground_wrench`` is [F_z, M_x, M_y] at O_m in P (N, N m), the
+    WheelConstraints output of that name. ``support_forces`` is N = [N_L,
     N_R, N_C] (N); ``tip_over_objective`` w2 (1, N²); ``lift_off`` one
     indicator per contact (1.0 where N_i < lift_off_threshold, else 0.0).
     """
 
-    def __init__(self, plant, params=REFERENCE_ROBOT, lift_off_threshold=0.0):
+    def __init__(self, params=REFERENCE_ROBOT, lift_off_threshold=0.0):
         super().__init__()
         params.validate()
-        joint = plant.GetJointByName(BASE_JOINT_NAME)
-        if joint.child_body().name() != PLATFORM_BODY:
-            raise ValueError(f"joint {BASE_JOINT_NAME!r} must carry body {PLATFORM_BODY!r}")
-        self._joint_index = int(joint.index())
-        # F_CJc_Jc is on the platform at Jc, expressed in Jc; shift it to O_m, in P.
-        X_PJc = joint.frame_on_child().GetFixedPoseInBodyFrame()
-        self._R_PJc = X_PJc.rotation().matrix()
-        self._p_PJc = X_PJc.translation().copy()
-        self._Jc_is_P = bool(np.array_equal(self._R_PJc, np.eye(3)) and not self._p_PJc.any())
         self._C_inv = np.linalg.inv(support_matrix(params.contact_points))
         self.lift_off_threshold = float(lift_off_threshold)
         self.wheel_names = WHEEL_NAMES
 
-        self._reaction_port = self.DeclareAbstractInputPort(
-            "reaction_forces", plant.get_reaction_forces_output_port().Allocate())
+        self._wrench_port = self.DeclareVectorInputPort("ground_wrench", 3)
         self._cache = self.DeclareCacheEntry(
             "support_values",
             ValueProducer(allocate=AbstractValue.Make(_SupportValues()).Clone,
@@ -220,24 +210,11 @@ class SupportForces(LeafSystem):
         self.DeclareVectorOutputPort("tip_over_objective", 1, self._calc_objective, ticket)
         self.DeclareVectorOutputPort("lift_off", 3, self._calc_lift_off, ticket)
 
-    def ground_wrench(self, F_PJc_Jc):
-        """[F_z, M_x, M_y] at O_m, in P, from the base joint's reaction force
-        F_PJc_Jc (on the platform at Jc, expressed in Jc)."""
-        f = F_PJc_Jc.translational()
-        m = F_PJc_Jc.rotational()
-        if self._Jc_is_P:
-            return np.array([f[2], m[0], m[1]])
-        R, p = self._R_PJc, self._p_PJc
-        f = R @ f
-        m = R @ m
-        return np.array([f[2], m[0] + p[1] * f[2] - p[2] * f[1], m[1] + p[2] * f[0] - p[0] * f[2]])
-
     def _calc_values(self, context, abstract_value):
-        F = self._reaction_port.Eval(context)[self._joint_index]
         values = abstract_value.get_mutable_value()
-        N = values.forces
-        support_forces_into(self.ground_wrench(F), self._C_inv, self.lift_off_threshold,
-                            N, values.objective, values.lift_off)
+        support_forces_into(self._wrench_port.Eval(context), self._C_inv,
+                            self.lift_off_threshold, values.forces, values.objective,
+                            values.lift_off)
 
     def _calc_forces(self, context, output):
         output.set_value(self._cache.Eval(context).forces)
@@ -257,10 +234,9 @@ def MakeLiftOffCheck(support_forces, period=0.0):
     Args:
         support_forces: the SupportForces system in the diagram.
         period: evaluate at most once per `period` of simulated time (s);
-            0 checks at every step. Evaluating N at the end of a step costs a
-            forward-dynamics solve with the wheel constraints (≈ 40 µs, about
-            a quarter of mm_open_loop's run time), so a period trades
-            detection delay for speed.
+            0 checks at every step. N at the end of a step needs a wheel-
+            constraint evaluation at that state (the controllers' w2 uses the
+            same one), so a period trades detection delay for a little speed.
     """
     port = support_forces.GetOutputPort("support_forces")
     threshold = support_forces.lift_off_threshold

@@ -30,9 +30,11 @@ from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from systems.mobile_manipulator import (NUM_POSITIONS, PHI, REFERENCE_ROBOT,
-                                        constraint_bias, fill_constraint_matrix, joint_damping)
-from systems.rigid_body_tree import TreeModel, tree_dynamics
+from systems.mobile_manipulator import (BASE_JOINT_NAME, NUM_POSITIONS, PHI, PLATFORM_BODY,
+                                        REFERENCE_ROBOT, constraint_bias,
+                                        fill_constraint_matrix, joint_damping)
+from systems.rigid_body_tree import (TreeModel, link_wrench, tree_kinematics, tree_mass_matrix,
+                                     tree_rnea)
 from systems.small_linalg import cholesky_solve
 
 # Default drift-correction rate α (1/s): fast against the motion (≲ 10 rad/s),
@@ -41,26 +43,36 @@ DEFAULT_DRIFT_RATE = 50.0
 
 
 @njit(cache=True)
-def wheel_constraint_step(x, u, links, gravity, model, work, M, h, force, lam, residual):
-    """Constraint force Āᵀλ, multipliers λ and residual A ξ̇ at one state.
+def wheel_constraint_step(x, u, links, gravity, platform, model, work, M, h, force, lam,
+                          residual, wrench):
+    """Constraint force Āᵀλ, multipliers λ, residual A ξ̇ and the ground's
+    out-of-plane wrench at one state.
 
     Args:
         x: plant state [ζ; ζ̇] (16).
         u: actuation (nu); clamped to ±effort_limit like the plant does.
-        links, gravity: the plant's `rigid_body_tree.TreeModel` (links, gravity).
+        links, gravity: the plant's `rigid_body_tree.TreeModel` (links, gravity);
+            platform: the index of the platform's link (the base joint's last).
         model: (8, nu + 2) = [B | D | p]: the actuation matrix B (8, nu), the
             joint damping diagonal D (8) and p = [r, b, α, effort limits (nu)].
         work: scratch (8, 20): Ā (rows 0–2, columns 0–7), [Āᵀ, τ_all] (8–11),
             M⁻¹ [Āᵀ, τ_all] (12–15), Ā M⁻¹ Āᵀ (rows 0–2, 16–18), λ (rows 0–2, 19).
         M (8, 8), h (8): scratch, filled with M(ζ) and h = C ζ̇ − τ_g.
-        force (8), lam (3), residual (3): outputs.
+        force (8), lam (3), residual (3), wrench (3): outputs; wrench is
+            [F_z, M_x, M_y] of the base joint's reaction at O_m in P, from a
+            Newton–Euler pass with the constrained accelerations v̇.
     Returns:
         False when M or Ā M⁻¹ Āᵀ is not numerically positive definite (the
         outputs are then zero), else True.
     """
     n = M.shape[0]
     nu = u.shape[0]
-    tree_dynamics(x[:n], x[n:], links, gravity, M, h)
+    R, inertia = np.empty((n, 3, 3)), np.empty((n, 3, 3))
+    o, z, cm = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    tree_work = np.empty((n, 15))
+    tree_kinematics(x[:n], links, R, o, z, cm, inertia)
+    tree_rnea(links, o, z, cm, inertia, x[n:], np.zeros(n), -gravity, h, tree_work)
+    tree_mass_matrix(links, o, z, cm, inertia, M)
     B = model[:, :nu]
     damping = model[:, nu]
     params = model[:, nu + 1]
@@ -107,29 +119,38 @@ def wheel_constraint_step(x, u, links, gravity, model, work, M, h, force, lam, r
     if not ok:
         force[:] = 0.0
         lam[:] = 0.0
+        wrench[:] = 0.0
         return False
     for k in range(3):
         lam[k] = work_l[k, 0]
+    vdot = np.empty(n)
     for i in range(n):
         force[i] = A[0, i] * lam[0] + A[1, i] * lam[1] + A[2, i] * lam[2]
+        vdot[i] = X[i, 3] + X[i, 0] * lam[0] + X[i, 1] * lam[1] + X[i, 2] * lam[2]
+    tree_rnea(links, o, z, cm, inertia, v, vdot, -gravity, np.empty(n), tree_work)
+    w6 = np.empty(6)
+    link_wrench(R, tree_work, platform, w6)
+    wrench[0], wrench[1], wrench[2] = w6[2], w6[3], w6[4]
     return True
 
 
 class _ConstraintValues:
     """The cache entry's value: the three outputs, filled in place."""
 
-    __slots__ = ("force", "multipliers", "residual")
+    __slots__ = ("force", "multipliers", "residual", "ground_wrench")
 
     def __init__(self, n):
         self.force = np.zeros(n)
         self.multipliers = np.zeros(3)
         self.residual = np.zeros(3)
+        self.ground_wrench = np.zeros(3)
 
     def __deepcopy__(self, memo):  # AbstractValue.Clone (one per context)
         other = _ConstraintValues(self.force.shape[0])
         other.force[:] = self.force
         other.multipliers[:] = self.multipliers
         other.residual[:] = self.residual
+        other.ground_wrench[:] = self.ground_wrench
         return other
 
 
@@ -154,13 +175,19 @@ class WheelConstraints(LeafSystem):
         - constraint_force
         - multipliers
         - constraint_residual
+        - ground_wrench
 
     ``plant_state`` is [ζ; ζ̇] (16); ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3]
     (N m), the plant's actuation input. ``constraint_force`` is Āᵀλ (8, N or
     N m, for the plant's applied-generalized-force input), ``multipliers`` λ =
-    [λ_lat, λ_L, λ_R] (N), ``constraint_residual`` A(ξ) ξ̇ (3, m/s).
+    [λ_lat, λ_L, λ_R] (N), ``constraint_residual`` A(ξ) ξ̇ (3, m/s),
+    ``ground_wrench`` [F_z, M_x, M_y] (N, N m): the out-of-plane part of the
+    planar base joint's reaction wrench on the robot at O_m, in P, with the
+    constrained accelerations (what the ground contacts carry; the input of
+    `systems.support_forces.SupportForces`; it equals the plant's reaction
+    force at the base joint, see the tests).
 
-    All three outputs come from one cache entry that depends on the inputs;
+    All outputs come from one cache entry that depends on the inputs;
     constraint_force is evaluated at every derivative evaluation.
     """
 
@@ -175,6 +202,11 @@ class WheelConstraints(LeafSystem):
                              f"{plant.num_positions()} positions")
         nu = plant.num_actuators()
         self._tree = TreeModel(plant)
+        base = plant.GetJointByName(BASE_JOINT_NAME)
+        if base.type_name() != "planar" or base.child_body().name() != PLATFORM_BODY:
+            raise ValueError(f"joint {BASE_JOINT_NAME!r} must be planar and carry body "
+                             f"{PLATFORM_BODY!r}")
+        self._platform = base.velocity_start() + 2  # the revolute link of the planar joint
         if nu + 3 > n:
             raise ValueError(f"the plant has {nu} actuators; at most {n - 3} fit the model array")
         effort_limit = np.array([plant.get_joint_actuator(i).effort_limit()
@@ -200,14 +232,15 @@ class WheelConstraints(LeafSystem):
         self.DeclareVectorOutputPort("constraint_force", n, self._calc_force, ticket)
         self.DeclareVectorOutputPort("multipliers", 3, self._calc_multipliers, ticket)
         self.DeclareVectorOutputPort("constraint_residual", 3, self._calc_residual, ticket)
+        self.DeclareVectorOutputPort("ground_wrench", 3, self._calc_ground_wrench, ticket)
 
     def _calc_values(self, context, abstract_value):
         x = self._state_port.Eval(context)
         u = self._actuation_port.Eval(context)
         values = abstract_value.get_mutable_value()
-        ok = wheel_constraint_step(x, u, self._tree.links, self._tree.gravity, self._model,
-                                   self._work, self._M, self._h, values.force,
-                                   values.multipliers, values.residual)
+        ok = wheel_constraint_step(x, u, self._tree.links, self._tree.gravity, self._platform,
+                                   self._model, self._work, self._M, self._h, values.force,
+                                   values.multipliers, values.residual, values.ground_wrench)
         if not ok:
             raise RuntimeError(f"WheelConstraints: the constrained mass matrix is singular at "
                                f"t = {context.get_time():.4f} s, state {x.tolist()}")
@@ -220,3 +253,6 @@ class WheelConstraints(LeafSystem):
 
     def _calc_residual(self, context, output):
         output.set_value(self._cache.Eval(context).residual)
+
+    def _calc_ground_wrench(self, context, output):
+        output.set_value(self._cache.Eval(context).ground_wrench)

@@ -298,9 +298,8 @@ def build_closed_loop(trajectory, control_period=0.001, support=False, log_perio
     logs["residual"] = LogVectorOutput(wheels.GetOutputPort("constraint_residual"), builder,
                                        log_period)
     if support:
-        forces = builder.AddSystem(SupportForces(plant))
-        builder.Connect(plant.get_reaction_forces_output_port(),
-                        forces.GetInputPort("reaction_forces"))
+        forces = builder.AddSystem(SupportForces())
+        builder.Connect(wheels.GetOutputPort("ground_wrench"), forces.GetInputPort("ground_wrench"))
         logs["support_forces"] = LogVectorOutput(forces.GetOutputPort("support_forces"),
                                                  builder, log_period)
     diagram = builder.Build()

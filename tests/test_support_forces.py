@@ -63,14 +63,14 @@ def build(threshold=0.0):
     AddMobileManipulator(plant)
     plant.Finalize()
     wheels = builder.AddSystem(WheelConstraints(plant))
-    support = builder.AddSystem(SupportForces(plant, lift_off_threshold=threshold))
+    support = builder.AddSystem(SupportForces(lift_off_threshold=threshold))
     source = builder.AddSystem(ConstantVectorSource(np.zeros(5)))
     builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
     builder.Connect(source.get_output_port(), wheels.GetInputPort("actuation"))
     builder.Connect(plant.get_state_output_port(), wheels.GetInputPort("plant_state"))
     builder.Connect(wheels.GetOutputPort("constraint_force"),
                     plant.get_applied_generalized_force_input_port())
-    builder.Connect(plant.get_reaction_forces_output_port(), support.GetInputPort("reaction_forces"))
+    builder.Connect(wheels.GetOutputPort("ground_wrench"), support.GetInputPort("ground_wrench"))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     return diagram, context, plant, support, source
@@ -212,11 +212,8 @@ def test_lift_off_indicator_and_check():
 
 
 def test_a_degenerate_support_polygon_is_refused():
-    plant = MultibodyPlant(time_step=0.0)
-    AddMobileManipulator(plant)
-    plant.Finalize()
     with pytest.raises(RobotDataError, match="^field 'castor_position' .* degenerate"):
-        SupportForces(plant, dataclasses.replace(REFERENCE_ROBOT, castor_position=(0.0, 0.3)))
+        SupportForces(dataclasses.replace(REFERENCE_ROBOT, castor_position=(0.0, 0.3)))
 
 
 def test_compiled_tip_over_gradient_is_the_quasi_static_one():

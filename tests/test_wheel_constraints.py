@@ -65,7 +65,8 @@ def test_ports():
         "plant_state", "actuation"]
     assert [(wheels.get_output_port(i).get_name(), wheels.get_output_port(i).size())
             for i in range(wheels.num_output_ports())] == [
-        ("constraint_force", 8), ("multipliers", 3), ("constraint_residual", 3)]
+        ("constraint_force", 8), ("multipliers", 3), ("constraint_residual", 3),
+        ("ground_wrench", 3)]
     with pytest.raises(ValueError, match="drift_rate"):
         WheelConstraints(plant, drift_rate=-1.0)
 
@@ -96,6 +97,29 @@ def test_plant_accelerations_satisfy_the_constraints(alpha):
         lam = wheels.GetOutputPort("multipliers").Eval(wheels_context)
         np.testing.assert_allclose(wheels.GetOutputPort("constraint_force").Eval(wheels_context),
                                    np.concatenate([A.T @ lam, np.zeros(3)]), atol=1e-12)
+
+
+def test_ground_wrench_is_the_plants_reaction_at_the_base_joint():
+    """[F_z, M_x, M_y] from the kernel's Newton–Euler pass = the out-of-plane
+    part of Drake's reaction force at the planar joint (on the platform at its
+    origin O_m, in P), off and on the manifold, with saturated actuation."""
+    builder, plant, wheels, source = build(drift_rate=20.0)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    source_context = source.GetMyMutableContextFromRoot(context)
+    wheels_context = wheels.GetMyContextFromRoot(context)
+    base = plant.GetJointByName("base")
+    rng = np.random.default_rng(12)
+    for trial in range(8):
+        x = random_state(rng, on_manifold=trial % 2 == 0)
+        source.get_mutable_source_value(source_context).SetFromVector(
+            rng.uniform(-2, 2, 5) * LIMITS)
+        plant.SetPositionsAndVelocities(plant_context, x)
+        F = plant.get_reaction_forces_output_port().Eval(plant_context)[int(base.index())]
+        expected = [F.translational()[2], F.rotational()[0], F.rotational()[1]]
+        np.testing.assert_allclose(wheels.GetOutputPort("ground_wrench").Eval(wheels_context),
+                                   expected, atol=1e-9 * 51.0 * 9.81)
 
 
 def test_constraint_force_accounts_for_joint_damping():
