@@ -66,7 +66,7 @@ def singularity_margin(w1, w1_safe):
 def tip_over_margin(support_forces):
     """u2 = max(min(N) / N̄, 0) (ours): 1 when the wheels share the load evenly,
     0 when one is about to lift off (or the mean load N̄ is not positive)."""
-    N = [float(n) for n in support_forces]
+    N = np.asarray(support_forces, dtype=float).tolist()
     mean = sum(N) / len(N)
     if not mean > 0.0:
         return 0.0

@@ -366,8 +366,18 @@ class ObjectiveSet:
         for i, objective in enumerate(self.objectives):
             w[i], G[i] = objective(zeta, support_forces)
             u[i] = objective.margin(zeta, w[i], support_forces)
-        G[np.abs(G) < GRADIENT_ZERO_TOL * np.maximum(np.abs(w), 1.0)[:, None]] = 0.0
+        _zero_round_off(w, G, GRADIENT_ZERO_TOL)
         return w, G, u
+
+
+@njit(cache=True)
+def _zero_round_off(w, G, tol):
+    """G[i, j] = 0 where |G[i, j]| < tol · max(|w_i|, 1)."""
+    for i in range(G.shape[0]):
+        limit = tol * max(abs(w[i]), 1.0)
+        for j in range(G.shape[1]):
+            if abs(G[i, j]) < limit:
+                G[i, j] = 0.0
 
 
 class SecondaryObjectives(LeafSystem):

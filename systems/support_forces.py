@@ -249,8 +249,10 @@ def MakeLiftOffCheck(support_forces, period=0.0):
             return None
         next_time[0] = t + period
         N = port.Eval(support_forces.GetMyContextFromRoot(root_context))
+        if N[0] >= threshold and N[1] >= threshold and N[2] >= threshold:
+            return None
         low = np.flatnonzero(N < threshold)
-        if low.size == 0:
+        if low.size == 0:  # NaN (the run monitor reports a non-finite state)
             return None
         i = int(low[np.argmin(N[low])])
         return {"type": "lift_off", "wheel": names[i], "support_forces": N.tolist(),
