@@ -51,3 +51,29 @@ def test_dls_baseline_is_one_yaml_field_away(tmp_path):
     e = np.linalg.norm(arrays["task_error"], axis=1)
     assert e.max() < 0.035 and e[-1] < 0.3 * e.max()
     assert np.abs(arrays["constraint_residual"]).max() < 1e-6
+
+
+@pytest.mark.parametrize("name", ["mm_egpm_fuzzy_nn_tuned", "mm_dls_gpm_tuned"])
+def test_one_rk2_step_per_control_period_is_as_accurate_as_tight_rk3(name):
+    # The scenarios integrate with one explicit RK2 step per control period
+    # (their YAML); the same run with RK3 at accuracy 1e-8 agrees to ~1e-8 m.
+    from pydrake.systems.analysis import SimulatorConfig
+
+    from diagrams.run import KINDS
+    from diagrams.scenario_io import load_scenario, with_duration
+    from diagrams.simulate import simulate
+
+    scenario_id, scenario = load_scenario(name, {k: v.schema for k, v in KINDS.items()})
+    scenario = with_duration(scenario, 0.6)
+    assert scenario.simulator_config.integration_scheme == "runge_kutta2"
+    runs = []
+    for config in (scenario.simulator_config, SimulatorConfig(accuracy=1e-8)):
+        scenario.simulator_config = config
+        arrays, meta = simulate(KINDS[scenario.kind].build(scenario), scenario, scenario_id,
+                                quiet=True)
+        assert meta["completed"]
+        runs.append(arrays)
+    rk2, rk3 = runs
+    assert np.abs(rk2["task_error"] - rk3["task_error"]).max() < 1e-6  # m
+    assert np.abs(rk2["support_forces"] - rk3["support_forces"]).max() < 1e-2  # N
+    assert np.abs(rk2["constraint_residual"]).max() < 1e-6  # m/s

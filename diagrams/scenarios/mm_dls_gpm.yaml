@@ -12,3 +12,11 @@ dls:
   delta: 0.05
   lambda_max: 0.07
   K_N: 0.0   # the printed law (our null-space term off)
+# Integration (ours; the paper does not say): one explicit RK2 step per control
+# period. The controller holds τ over the period, so the motion within it is
+# smooth; against RK3 at accuracy 1e-8 the task error differs by ~1e-8 m
+# (tests/test_mobile_control.py), at 2 instead of 3 derivative evaluations.
+simulator_config:
+  integration_scheme: runge_kutta2
+  max_step_size: 0.001
+  use_error_control: false

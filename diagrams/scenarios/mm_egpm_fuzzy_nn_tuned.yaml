@@ -29,3 +29,11 @@ rannc:
   weight_scale: 0.05
   seed: 0
   boundary_layer: 0.05
+# Integration (ours; the paper does not say): one explicit RK2 step per control
+# period. The controller holds τ over the period, so the motion within it is
+# smooth; against RK3 at accuracy 1e-8 the task error differs by ~1e-8 m
+# (tests/test_mobile_control.py), at 2 instead of 3 derivative evaluations.
+simulator_config:
+  integration_scheme: runge_kutta2
+  max_step_size: 0.001
+  use_error_control: false
