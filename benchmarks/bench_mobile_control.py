@@ -1,5 +1,7 @@
 """Mobile task-space benchmark: real-time factor of each mobile control scenario
-and the cost of one full control step inside the simulation.
+and the cost of one full control step inside the simulation; the same runs
+with Drake's default integrator; and how the RANNC step grows with the
+networks' size.
 
     python benchmarks/bench_mobile_control.py [--duration 3]
 
@@ -15,11 +17,14 @@ import time
 
 import numpy as np
 
+from pydrake.systems.analysis import SimulatorConfig
+
 from common import machine
 from diagrams.run import KINDS
 from diagrams.scenario_io import load_scenario, with_duration
 from diagrams.simulate import simulate
-from systems.adaptive_neural_controller import AdaptiveNeuralController
+from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkWeights,
+                                                rannc_step)
 from systems.dls_gpm_controller import DlsGpmController
 from systems.egpm_resolver import EgpmResolver
 
@@ -46,33 +51,82 @@ class Timed:
         self.cls._update = self._original
 
 
-def run(name, duration):
+def run(name, duration, simulator_config=None, num_hidden=None):
     scenario_id, scenario = load_scenario(name, {k: v.schema for k, v in KINDS.items()})
     scenario = with_duration(scenario, duration)
+    if simulator_config is not None:
+        scenario.simulator_config = simulator_config
+    if num_hidden is not None:
+        scenario.rannc.num_hidden = num_hidden
     return simulate(KINDS[scenario.kind].build(scenario), scenario, scenario_id, quiet=True)
+
+
+def rannc_kernel_us(num_hidden, repeats=3000):
+    """Median µs of one compiled RANNC step (forward, control law, Eq. 28) for
+    five networks of num_hidden units on the 28 inputs."""
+    n, nq = 5, 8
+    rng = np.random.default_rng(0)
+    weights = NetworkWeights.random(n, num_hidden, nq + 4 * n, 0.05, 0).flat()
+    args = (weights, rng.normal(size=2 * nq), np.arange(3, 8), *rng.normal(size=(5, n)),
+            rng.normal(size=n * n), np.vstack([np.ones((4, n)), np.eye(n)]),
+            np.array([1e-3, 0.01, 0.05, 1.0]), *np.zeros((4, n)), np.empty((n, num_hidden)))
+    rannc_step(*args)
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        rannc_step(*args)
+        samples.append(time.perf_counter() - start)
+    return 1e6 * statistics.median(samples)
+
+
+def real_time_factors(name, duration, repeats, simulator_config=None):
+    """(median, min, max) real-time factor over `repeats` runs, and the last meta."""
+    factors = []
+    for _ in range(repeats):
+        _, meta = run(name, duration, simulator_config)
+        factors.append(meta["real_time_factor"])
+    return statistics.median(factors), min(factors), max(factors), meta
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--duration", type=float, default=3.0, help="simulated s per run")
+    parser.add_argument("--repeats", type=int, default=3, help="runs per real-time factor")
     args = parser.parse_args()
     print(f"machine: {machine()}\n")
     for name in SCENARIOS[:2]:
         run(name, 0.05)  # warm-up
-    print("| scenario | simulated (s) | real-time factor | control step, median µs | p99 µs |")
-    print("|---|---|---|---|---|")
+    print(f"Real-time factor: median (min–max) of {args.repeats} runs, with the scenario's "
+          f"integrator (one RK2 step per control period) and with Drake's default (RK3, "
+          f"error control, accuracy 1e-4). Control step: one more run, timed per step.\n")
+    print("| scenario | simulated (s) | real-time factor | with RK3 | control step, median µs "
+          "| p99 µs |")
+    print("|---|---|---|---|---|---|")
     for name in SCENARIOS:
+        median, low, high, meta = real_time_factors(name, args.duration, args.repeats)
+        rk3 = real_time_factors(name, args.duration, args.repeats, SimulatorConfig())
         with Timed(EgpmResolver) as egpm, Timed(AdaptiveNeuralController) as rannc, \
                 Timed(DlsGpmController) as dls:
-            _, meta = run(name, args.duration)
+            run(name, args.duration)
         if rannc.samples:
             k = min(len(egpm.samples), len(rannc.samples))
             steps = np.add(egpm.samples[:k], rannc.samples[:k])
         else:
             steps = np.asarray(dls.samples)
-        print(f"| {name} | {meta['simulated_time']:.2f} | {meta['real_time_factor']:.2f} | "
-              f"{1e6 * statistics.median(steps):.0f} | {1e6 * np.percentile(steps, 99):.0f} |")
+        print(f"| {name} | {meta['simulated_time']:.2f} | {median:.2f} ({low:.2f}–{high:.2f}) | "
+              f"{rk3[0]:.2f} ({rk3[1]:.2f}–{rk3[2]:.2f}) | {1e6 * statistics.median(steps):.0f} "
+              f"| {1e6 * np.percentile(steps, 99):.0f} |")
+
+    print("\nRANNC by network size N_h (five networks, 28 inputs): the compiled step alone,"
+          "\nand the real-time factor of mm_egpm_fuzzy_nn_tuned (1 s runs):\n")
+    print("| N_h | weights | kernel, median µs | real-time factor |")
+    print("|---|---|---|---|")
+    for num_hidden in (25, 50, 100, 200, 400, 800):
+        rtf = run(SCENARIOS[0], min(args.duration, 1.0), num_hidden=num_hidden)[1][
+            "real_time_factor"]
+        print(f"| {num_hidden} | {5 * num_hidden * 30} | {rannc_kernel_us(num_hidden):.1f} | "
+              f"{rtf:.2f} |")
 
 
 if __name__ == "__main__":
