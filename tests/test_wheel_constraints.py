@@ -48,6 +48,14 @@ def build(actuation_source=None, drift_rate=10.0, urdf_text=None):
     return builder, plant, wheels, source
 
 
+def contexts(builder, plant, wheels, source):
+    """The built diagram, its context and the plant's, source's and wheels' contexts."""
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    return (diagram, context, plant.GetMyMutableContextFromRoot(context),
+            source.GetMyMutableContextFromRoot(context), wheels.GetMyContextFromRoot(context))
+
+
 def random_state(rng, on_manifold):
     q = np.concatenate([rng.uniform(-2, 2, 2), rng.uniform(-math.pi, math.pi, 3),
                         rng.uniform(-1.2, 1.2, 3)])
@@ -77,11 +85,8 @@ def test_plant_accelerations_satisfy_the_constraints(alpha):
     manifold, with actuation inside and beyond the effort limits (the plant
     clamps it; so must the constraint force)."""
     builder, plant, wheels, source = build(drift_rate=alpha)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    source_context = source.GetMyMutableContextFromRoot(context)
-    wheels_context = wheels.GetMyContextFromRoot(context)
+    diagram, context, plant_context, source_context, wheels_context = contexts(
+        builder, plant, wheels, source)
     rng = np.random.default_rng(10)
     for trial in range(12):
         x = random_state(rng, on_manifold=trial % 2 == 0)
@@ -104,11 +109,8 @@ def test_ground_wrench_is_the_plants_reaction_at_the_base_joint():
     part of Drake's reaction force at the planar joint (on the platform at its
     origin O_m, in P), off and on the manifold, with saturated actuation."""
     builder, plant, wheels, source = build(drift_rate=20.0)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    source_context = source.GetMyMutableContextFromRoot(context)
-    wheels_context = wheels.GetMyContextFromRoot(context)
+    diagram, context, plant_context, source_context, wheels_context = contexts(
+        builder, plant, wheels, source)
     base = plant.GetJointByName("base")
     rng = np.random.default_rng(12)
     for trial in range(8):
@@ -147,11 +149,8 @@ def test_constraint_force_accounts_for_joint_damping():
 def test_multipliers_are_the_ground_horizontal_forces():
     """Momentum balance: m a_Cm (horizontal, in P) = [λ_L + λ_R, λ_lat]."""
     builder, plant, wheels, source = build(drift_rate=0.0)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    source_context = source.GetMyMutableContextFromRoot(context)
-    wheels_context = wheels.GetMyContextFromRoot(context)
+    diagram, context, plant_context, source_context, wheels_context = contexts(
+        builder, plant, wheels, source)
     rng = np.random.default_rng(12)
     for _ in range(8):
         x = random_state(rng, on_manifold=True)
