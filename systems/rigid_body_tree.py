@@ -8,8 +8,9 @@ the whole computation.
 Supported trees: revolute, prismatic and planar joints (a planar joint is three
 links, prismatic x and y along its frame F and revolute about F's z, the
 first two massless), each joint's child frame M at the child body's origin
-(X_BM = I), and weld joints (the welded body is lumped into its link). Joint damping
-and other force elements beyond gravity are not included. `TreeModel` is
+(X_BM = I), and weld joints (the welded body is lumped into its link). Gravity
+acts on every body (per-model-instance gravity switches are not read); joint
+damping and other force elements are not included. `TreeModel` is
 checked against the plant's CalcMassMatrix, CalcBiasTerm and
 CalcGravityGeneralizedForces in the tests.
 
@@ -67,6 +68,9 @@ class TreeModel:
             if BodyIndex(i) not in frame_of:
                 raise ValueError(f"TreeModel: body {plant.get_body(BodyIndex(i)).name()!r} "
                                  f"is not connected to the world")
+        for k in range(n):  # the compiled passes visit parents before children
+            if not rows[k, _PARENT] < k:
+                raise ValueError(f"TreeModel: velocity {k} comes before its parent link's")
         for k, parts in enumerate(lumped):
             mass = sum(m for m, _, _ in parts)
             if mass == 0.0:
