@@ -213,6 +213,9 @@ class AdaptiveNeuralController(LeafSystem):
         super().__init__()
         n = len(Lambda)
         self._speeds = np.asarray(reduced_speed_indices, dtype=np.int64)
+        if self._speeds.shape != (n,):
+            raise ValueError(f"RANNC: {len(self._speeds)} reduced speeds for {n} gains; "
+                             f"the extended task needs one per reduced speed")
         num_inputs = num_positions + len(self._speeds) + 3 * n
         # Rows Λ, K_P, K_I, K and (S̄ᵀB)⁻¹ (identity by default: the reference robot).
         B_inv = np.eye(n) if input_matrix_inverse is None else np.asarray(

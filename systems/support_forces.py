@@ -25,9 +25,9 @@ internal wheel-joint torques, not as forces at the contact points. Either way
 the external wrench they add is a horizontal force in the ground plane z = 0
 (the height of O_m) plus a yaw moment, with no moment about horizontal axes
 through O_m, and the same generalized force; so the out-of-plane part, and
-hence N, is the same. The quasi-static N uses the
-centre of mass only, N_qs = C⁻¹ m g [1, y_c, −x_c]ᵀ; its gradient is what the
-tip-over objective's gradient may use.
+hence N, is the same. The quasi-static N uses the centre of mass only,
+N_qs = C⁻¹ m g [1, y_c, −x_c]ᵀ; its gradient is what the tip-over objective's
+gradient may use.
 
     w2 = −(1/3) Σ_i (N_i − N̄)²,   N̄ = mean(N)   (maximised: 0 when evenly loaded)
 
@@ -48,11 +48,6 @@ def support_matrix(contacts):
     """C (3×3) with [F_z, M_x, M_y] = C N for contacts (3, 2) = (x_i, y_i) in P."""
     c = np.asarray(contacts, dtype=float)
     return np.array([np.ones(3), c[:, 1], -c[:, 0]])
-
-
-def support_forces_from_wrench(wrench, C_inv):
-    """N (3) from the ground's out-of-plane wrench [F_z, M_x, M_y] (N, N m)."""
-    return C_inv @ wrench
 
 
 def quasi_static_support_forces(com, mass, gravity, C_inv):
