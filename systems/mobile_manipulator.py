@@ -37,10 +37,10 @@ from pathlib import Path
 
 import numpy as np
 from numba import njit
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from systems.model_error import AddModelsWithError
 from systems.small_linalg import matmul_into
 
 URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "mobile_manipulator.urdf"
@@ -56,6 +56,8 @@ XI = slice(0, 5)  # ξ
 
 WHEEL_NAMES = ("left", "right", "castor")
 ARM_JOINT_NAMES = ("arm_joint1", "arm_joint2", "arm_joint3")
+# The arm's links (column, upper arm, forearm): the scaled links of a ModelError.
+ARM_LINK_NAMES = ("link1", "link2", "link3")
 WHEEL_JOINT_NAMES = ("left_wheel_joint", "right_wheel_joint")
 BASE_JOINT_NAME = "base"
 END_EFFECTOR_FRAME = "end_effector"
@@ -181,27 +183,33 @@ def support_triangle_height(contacts):
     return abs(base[0] * d[1] - base[1] * d[0]) / length
 
 
-def AddMobileManipulator(plant, params=REFERENCE_ROBOT):
+def AddMobileManipulator(plant, params=REFERENCE_ROBOT, model_error=None):
     """Parses the robot's URDF into `plant` (before Finalize) and returns its
     model instance.
+
+    model_error: an optional systems.model_error.ModelError for this plant
+    only (scale factors for ARM_LINK_NAMES, the payload at the end effector);
+    None parses the URDF as it is.
 
     A continuous plant cannot enforce joint position limits (Drake warns
     at Finalize); for such a plant the arm's position limits are removed
     from the joints. They stay in the URDF and in `params` for the planners.
     """
     params.validate()
-    (instance,) = Parser(plant).AddModels(str(params.urdf_path))
+    (instance,) = AddModelsWithError(plant, params.urdf_path, ARM_LINK_NAMES, END_EFFECTOR_FRAME,
+                                     model_error)
     if plant.time_step() == 0.0:
         for name in ARM_JOINT_NAMES:
             plant.GetJointByName(name, instance).set_position_limits([-np.inf], [np.inf])
     return instance
 
 
-def MakeMobileManipulatorPlant(params=REFERENCE_ROBOT):
+def MakeMobileManipulatorPlant(params=REFERENCE_ROBOT, model_error=None):
     """A finalized continuous-time MultibodyPlant of the robot alone (for
-    systems and functions that keep their own plant and context)."""
+    systems and functions that keep their own plant and context), with an
+    optional ModelError (`AddMobileManipulator`)."""
     plant = MultibodyPlant(time_step=0.0)
-    AddMobileManipulator(plant, params)
+    AddMobileManipulator(plant, params, model_error)
     plant.Finalize()
     params.check_against_plant(plant)
     return plant

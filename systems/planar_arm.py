@@ -1,6 +1,7 @@
 """The 4-DOF planar arm of seed 001 (Eq. 34): data, kinematics and regressor.
 
-Plain functions (numpy, and numba for the per-step kernels), no Drake. Joint angles are relative; the absolute angle
+Plain functions (numpy, and numba for the per-step kernels), no Drake but in
+the plant factory `AddPlanarArm` (imported when called). Joint angles are relative; the absolute angle
 of link i is θ_i = q_1 + … + q_i. Kinematic functions take q of shape (..., n)
 and broadcast over leading (batch) dimensions, so a resolver can evaluate
 several configurations with one call.
@@ -22,6 +23,10 @@ import numpy as np
 from numba import njit
 
 URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "planar_4dof.urdf"
+# The URDF's links, base to tip (the scaled links of a ModelError), and its
+# end-effector link at the tip of link 4.
+LINK_NAMES = ("link1", "link2", "link3", "link4")
+END_EFFECTOR_LINK = "end_effector"
 
 
 @dataclass(frozen=True)
@@ -45,6 +50,21 @@ class PlanarArmParameters:
 
 
 PAPER_ARM = PlanarArmParameters()
+
+
+def AddPlanarArm(plant, model_error=None):
+    """Parses the arm's URDF into `plant` (before Finalize) and returns its
+    model instance.
+
+    model_error: an optional systems.model_error.ModelError for this plant
+    only (scale factors for LINK_NAMES, the payload at END_EFFECTOR_LINK);
+    None parses the URDF as it is.
+    """
+    from systems.model_error import AddModelsWithError  # Drake: only for the plant
+
+    (instance,) = AddModelsWithError(plant, URDF_PATH, LINK_NAMES, END_EFFECTOR_LINK,
+                                     model_error)
+    return instance
 
 
 def parameter_names(n=4):
