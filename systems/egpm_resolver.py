@@ -43,14 +43,24 @@ the first assignment and as the fallback if the iteration does not converge.
 The tests check the kernel against `procrustes_align` on the SVD basis.
 
 Integration (ours): x_s and x_sd by the trapezoidal rule over the control
-period h, from x_s(0) = x_sd(0) = 0; ẍ_sd by the backward difference
-(ẋ_sd(t_k) − ẋ_sd(t_{k−1}))/h, 0 at t = 0. J^† is Jᵀ (J Jᵀ)⁻¹ by a Cholesky
-solve in the aligned mode (`small_linalg.damped_right_pinv`, which falls back
-to the SVD pseudo-inverse when J Jᵀ is not numerically positive definite) and
-comes from the SVD, singular values below max(m, n) ε σ_1 dropped, in the raw
-mode and at the first sample. If rank J < m the identities
-of Eq. 8 that involve J^† J no longer hold and J_E is singular; the resolver
-still runs (the paper's Eq. 7 adds a term for that case, which it does not use).
+period h, from x_s(0) = x_sd(0) = 0; ẍ_sd from the backward difference
+r_k = (ẋ_sd(t_k) − ẋ_sd(t_{k−1}))/h, optionally low-passed with a time
+constant T_f ≥ 0 (s, ``xddot_sd_filter_time_constant``; backward Euler of
+T_f ẏ + y = r):
+
+    ẍ_sd,k = ẍ_sd,k−1 + (h/(T_f + h)) (r_k − ẍ_sd,k−1),   ẍ_sd,0 = 0,
+
+computed as (T_f/(T_f + h)) ẍ_sd,k−1 + (h/(T_f + h)) r_k, so T_f = 0 (the
+default) is the raw difference to the bit. The raw difference of the
+planner's q̇_si at the control rate is noisy; the filter trades that noise for
+a lag of about T_f, with unit DC gain (a ramp ẋ_sd = a t gives ẍ_sd → a).
+J^† is Jᵀ (J Jᵀ)⁻¹ by a Cholesky solve in the aligned mode
+(`small_linalg.damped_right_pinv`, which falls back to the SVD pseudo-inverse
+when J Jᵀ is not numerically positive definite) and comes from the SVD,
+singular values below max(m, n) ε σ_1 dropped, in the raw mode and at the
+first sample. If rank J < m the identities of Eq. 8 that involve J^† J no
+longer hold and J_E is singular; the resolver still runs (the paper's Eq. 7
+adds a term for that case, which it does not use).
 """
 
 import numpy as np
@@ -277,7 +287,7 @@ def transport_null_basis(J, Z_prev, Z, J_pinv):
 
 
 @njit(cache=True)
-def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, aligned, out):
+def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, T_f, aligned, out):
     """One control step: null basis (aligned to the previous one, or raw),
     J_E, J_E^†, x_E, ẋ_E and the desired x_Ed, ẋ_Ed, ẍ_Ed, written into out.
 
@@ -290,6 +300,7 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, aligned
         qdot_s: self-motion velocities q̇_si (n_s, n).
         offsets: block row offsets in the null basis (n_s + 1,).
         h: control period (s).
+        T_f: time constant of the ẍ_sd low-pass filter (s, ≥ 0; 0: raw difference).
         aligned: Procrustes continuity (True) or the raw SVD basis (False).
         out: this step's held vector.
     """
@@ -300,6 +311,7 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, aligned
     JEp = JE + n * n
     Z = np.empty((p, n))
     J_pinv = np.empty((n, m))
+    keep, gain = T_f / (T_f + h), h / (T_f + h)  # 0 and 1 exactly for T_f = 0
     if aligned:
         Z_prev = prev[JE + m * n:JEp].reshape(p, n)
         if not transport_null_basis(J, Z_prev, Z, J_pinv):
@@ -335,7 +347,7 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, aligned
             out[x_E + k] = prev[x_E + k] + 0.5 * h * (prev[xd_E + k] + vs)
             out[xd_Ed + k] = vd
             out[x_Ed + k] = prev[x_Ed + k] + 0.5 * h * (prev[xd_Ed + k] + vd)
-            out[xdd_Ed + k] = (vd - prev[xd_Ed + k]) / h
+            out[xdd_Ed + k] = keep * prev[xdd_Ed + k] + gain * ((vd - prev[xd_Ed + k]) / h)
 
 
 def egpm_initial(t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, block_sizes, aligned,
@@ -372,15 +384,24 @@ class EgpmResolution:
         block_sizes: m_si per secondary task (Σ = n − m).
         control_period: h (s).
         null_space_continuity: "procrustes" (default) or "raw_svd".
+        xddot_sd_filter_time_constant: T_f (s) of the ẍ_sd low-pass filter
+            (module doc); 0 (default): the raw backward difference.
     """
 
     def __init__(self, kinematics, block_sizes, control_period,
-                 null_space_continuity="procrustes"):
+                 null_space_continuity="procrustes", xddot_sd_filter_time_constant=0.0):
         if null_space_continuity not in NULL_SPACE_CONTINUITY:
             raise ValueError(f"null_space_continuity {null_space_continuity!r} is not one of "
                              f"{NULL_SPACE_CONTINUITY}")
         if not control_period > 0.0:
             raise ValueError(f"control_period {control_period} is not positive")
+        try:
+            T_f = float(xddot_sd_filter_time_constant)
+        except (TypeError, ValueError):
+            T_f = np.nan
+        if not (np.isfinite(T_f) and T_f >= 0.0):
+            raise ValueError(f"xddot_sd_filter_time_constant {xddot_sd_filter_time_constant} "
+                             f"must be finite and ≥ 0 (s)")
         self.block_sizes = [int(b) for b in block_sizes]
         if not self.block_sizes or min(self.block_sizes) < 1:
             raise ValueError(f"block_sizes {list(block_sizes)}: need one or more tasks, "
@@ -388,6 +409,7 @@ class EgpmResolution:
         self._kinematics = kinematics
         self._offsets = np.cumsum([0, *self.block_sizes]).astype(np.int64)
         self._h = float(control_period)
+        self._T_f = T_f
         self._aligned = null_space_continuity == "procrustes"
         self._shapes = None  # the expected (x, J) shapes, set on the first call
 
@@ -416,7 +438,7 @@ class EgpmResolution:
         x, J = self._evaluate(zeta, qdot.shape[0])
         out = np.empty(prev.shape[0])
         egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, self._offsets, self._h,
-                  self._aligned, out)
+                  self._T_f, self._aligned, out)
         return out
 
 
@@ -440,6 +462,9 @@ class EgpmResolver(LeafSystem):
             h, 2h, … and holds its outputs in between.
         null_space_continuity: "procrustes" (default; ours) or "raw_svd"
             (the paper's SVD order, unaligned).
+        xddot_sd_filter_time_constant: T_f (s) of the first-order low-pass
+            filter on ẍ_sd, the null rows of ẍ_Ed (default 0: the raw
+            backward difference; ours, see the module doc).
 
     .. pydrake_system::
 
@@ -478,7 +503,7 @@ class EgpmResolver(LeafSystem):
 
     def __init__(self, kinematics, block_sizes, num_positions, num_velocities=None,
                  reduced_speed_indices=None, control_period=1e-3,
-                 null_space_continuity="procrustes"):
+                 null_space_continuity="procrustes", xddot_sd_filter_time_constant=0.0):
         super().__init__()
         nv = num_positions if num_velocities is None else int(num_velocities)
         indices = np.arange(nv) if reduced_speed_indices is None else np.asarray(
@@ -488,7 +513,7 @@ class EgpmResolver(LeafSystem):
                              f"{nv} velocities")
         n = len(indices)
         self._resolution = EgpmResolution(kinematics, block_sizes, control_period,
-                                          null_space_continuity)
+                                          null_space_continuity, xddot_sd_filter_time_constant)
         p = sum(self._resolution.block_sizes)
         m = n - p
         if m < 1:

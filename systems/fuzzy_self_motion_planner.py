@@ -1,41 +1,60 @@
 """Fuzzy logic self-motion planner (seed 000, Eqs. 18–20).
 
 The EGPM gives the directions of the self-motions; this planner gives their
-magnitudes. One single-input fuzzy system per secondary task i and joint j
-maps the task's safety margin u_i ∈ [0, 1] to a gain k_sij ∈ [0, k_sijM]:
+magnitudes. A single-input fuzzy system per secondary task i (and joint j, in
+the paper's printed form) maps the task's safety margin u_i ∈ [0, 1] to a
+fraction f_i ∈ [0, 1] of the largest gain k_siM (or k_sijM):
 
 - input sets ZE, VS, QS, SM, NS: triangles of half-width 1/4 centred at
   0, .25, .5, .75, 1, with shoulders at the ends (u ≤ 0 is fully ZE, u ≥ 1
   fully NS);
-- output sets ZE, SM, ME, BG, VB with centroids 0, .25, .5, .75, 1 × k_sijM;
+- output sets ZE, SM, ME, BG, VB with centroids 0, .25, .5, .75, 1 × the
+  largest gain;
 - rules (Eq. 19): ZE → VB, VS → BG, QS → ME, SM → SM, NS → ZE: the closer the
   task is to danger, the larger the gain;
 - product inference (a rule's firing strength is the membership of its only
-  antecedent) and centroid defuzzification (Eq. 20),
-  k_sij = Σ_l μ_l b_l / Σ_l μ_l;
-- weighted distribution of the joint-speed headroom (Eq. 18),
-  k_sijM = (a_si / Σa) (q̇_jM − q̇_j) / |∂w_i/∂q_j|   if ∂w_i/∂q_j > 0,
-           (a_si / Σa) (q̇_j − q̇_jm) / |∂w_i/∂q_j|   if ∂w_i/∂q_j < 0,
-           0                                          if ∂w_i/∂q_j = 0;
-- self-motion velocities q̇_si = k_si ∘ ∂w_i/∂qᵀ.
+  antecedent) and centroid defuzzification (Eq. 20), giving the fraction
+  f_i = Σ_l μ_l c_l / Σ_l μ_l ∈ [0, 1] of the largest gain;
+- weighted distribution of the joint-speed headroom (Eq. 18): task i gets the
+  share a_si/Σa of each joint's headroom
+  headroom_ij = q̇_jM − q̇_j if ∂w_i/∂q_j > 0, q̇_j − q̇_jm if ∂w_i/∂q_j < 0;
+- self-motion velocities q̇_si = k_si ∂w_i/∂qᵀ.
+
+Eq. 18 has two readings, selected by ``distribution`` (`DISTRIBUTIONS`):
+
+- ``"per_joint"``, the paper's printed form: one gain per task and joint,
+  k_sijM = (a_si/Σa) headroom_ij / |∂w_i/∂q_j| (0 where ∂w_i/∂q_j = 0) and
+  k_sij = f_i k_sijM, so q̇_sij = f_i (a_si/Σa) headroom_ij sgn(∂w_i/∂q_j):
+  every joint uses its whole share, but q̇_si is no longer along ∇w_i and,
+  after the null-space projection J_siᵀ J_si, can oppose it (the tests give
+  an example).
+- ``"gradient"``, ours (the spec's revised reading): one gain per task,
+  k_siM = min_j (a_si/Σa) headroom_ij / |∂w_i/∂q_j| over the joints with
+  ∂w_i/∂q_j ≠ 0 (0 if there is none), k_si = f_i k_siM. q̇_si keeps the
+  gradient's direction, so J_siᵀ J_si q̇_si · ∇w_i = k_si (J_si ∇w_i)² ≥ 0,
+  and no joint exceeds its share; the binding joint j* (the first that
+  attains the min) uses the fraction f_i of it.
 
 Choices the paper leaves open (ours):
 
 - The input is a normalised safety margin u_i, not the raw objective
   (`singularity_margin`, `tip_over_margin`; the spec's reading).
 - The headroom is clipped at zero: a joint already at or beyond its speed
-  limit in the gradient's direction gets k_sijM = 0 (the printed formula would
-  give a negative gain, but the paper requires k_sij ≥ 0).
-- q̇_sij is computed as f_i · (a_si/Σa) · headroom_ij · sign(∂w_i/∂q_j), with
-  f_i = Σ μ_l c_l / Σ μ_l the defuzzified fraction of k_sijM. This is k_sij ∂w_i/∂q_j
-  without dividing by a gradient that may be tiny, so |q̇_sij| ≤ (a_si/Σa) ·
-  headroom_ij holds to the last bit.
+  limit in the gradient's direction gets no headroom (the printed formula
+  would give a negative gain, but the paper requires k_sij ≥ 0). In the
+  gradient reading such a joint stops the whole task's self-motion.
+- No gain is multiplied back onto a gradient that may be tiny: per joint,
+  q̇_sij = f_i · (a_si/Σa) headroom_ij · sgn(∂w_i/∂q_j); along the gradient,
+  q̇_si = f_i (a_si/Σa) headroom_ij* · ∂w_i/∂q / |∂w_i/∂q_j*|. So
+  |q̇_sij| ≤ (a_si/Σa) headroom_ij holds to the last bit per joint, and to
+  round-off (an ulp or two) along the gradient, where the binding joint is
+  exact.
 - An input outside [0, 1] is clipped onto it (the shoulders).
 
 Since the five triangles are a partition of unity and the consequent centroids
 are linear in the antecedent centres, the rule base is, in closed form,
-k_sij = (1 − clip(u_i, 0, 1)) k_sijM; the code evaluates the rule base itself
-(the activations are an output) and the tests check both readings.
+f_i = 1 − clip(u_i, 0, 1); the code evaluates the rule base itself (the
+activations are an output) and the tests check both readings.
 
 All functions work on every task and joint at once (arrays (n_s, n)); the
 LeafSystem is a thin wrapper over `plan_self_motion`.
@@ -46,14 +65,15 @@ from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
+DISTRIBUTIONS = ("gradient", "per_joint")  # readings of Eq. 18 (module doc)
 INPUT_SETS = ("ZE", "VS", "QS", "SM", "NS")
 OUTPUT_SETS = ("ZE", "SM", "ME", "BG", "VB")
 # Eq. 19, rule l: input set INPUT_SETS[l] → output set RULES[INPUT_SETS[l]].
 RULES = {"ZE": "VB", "VS": "BG", "QS": "ME", "SM": "SM", "NS": "ZE"}
 INPUT_CENTRES = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
-OUTPUT_CENTROIDS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # × k_sijM
+OUTPUT_CENTROIDS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # × k_siM (or k_sijM)
 INPUT_HALF_WIDTH = 0.25
-# Centroid (as a fraction of k_sijM) of the consequent of each rule, in rule order.
+# Centroid (as a fraction of k_siM) of the consequent of each rule, in rule order.
 RULE_CONSEQUENTS = np.array([OUTPUT_CENTROIDS[OUTPUT_SETS.index(RULES[s])] for s in INPUT_SETS])
 
 
@@ -83,22 +103,25 @@ def rule_activations(u):
 
 
 @njit(cache=True)
-def plan_self_motion(u, gradients, qdot, qdot_min, qdot_max, weights):
+def plan_self_motion(u, gradients, qdot, qdot_min, qdot_max, weights, along_gradient=False):
     """Gains, self-motion velocities and rule activations of every task at once.
 
     Args:
         u: safety margins u_i (n_s,).
         gradients: ∂w_i/∂q, one row per task (n_s, n).
-        qdot: current joint speeds q̇ (n,).
-        qdot_min, qdot_max: joint-speed limits q̇_jm < q̇_jM (n,).
+        qdot: current joint speeds q̇ (n,), rad/s.
+        qdot_min, qdot_max: joint-speed limits q̇_jm < q̇_jM (n,), rad/s.
         weights: a_si > 0 (n_s,).
+        along_gradient: Eq. 18 read as distribution "gradient" (True; one gain
+            k_si per task) or "per_joint" (False, the paper's printed k_sij).
 
     Returns:
-        k (n_s, n): gains k_sij; qdot_s (n_s, n): q̇_si = k_si ∘ ∂w_i/∂q;
+        k (n_s, n): gains, k_sij per joint, or k_si repeated on every joint of
+        row i; qdot_s (n_s, n): q̇_si = k_si ∘ ∂w_i/∂q (rad/s);
         mu (n_s, 5): rule activations.
     """
     mu = rule_activations(u)
-    fraction = (mu @ RULE_CONSEQUENTS) / mu.sum(axis=1)  # defuzzified k_sij / k_sijM
+    fraction = (mu @ RULE_CONSEQUENTS) / mu.sum(axis=1)  # defuzzified f_i = k / k_M
     share = (weights / weights.sum()).reshape(-1, 1)
     up = np.maximum(qdot_max - qdot, 0.0).reshape(1, -1)
     down = np.maximum(qdot - qdot_min, 0.0).reshape(1, -1)
@@ -106,8 +129,23 @@ def plan_self_motion(u, gradients, qdot, qdot_min, qdot_max, weights):
     headroom = share * np.where(sign > 0.0, up, np.where(sign < 0.0, down, 0.0))
     magnitude = np.abs(gradients)
     k_max = headroom / np.where(magnitude > 0.0, magnitude, 1.0)  # 0 where ∂w/∂q_j = 0
-    f = fraction.reshape(-1, 1)
-    return f * k_max, f * headroom * sign, mu
+    if not along_gradient:
+        f = fraction.reshape(-1, 1)
+        return f * k_max, f * headroom * sign, mu
+    n_s, n = gradients.shape
+    k = np.zeros((n_s, n))
+    qdot_s = np.zeros((n_s, n))
+    for i in range(n_s):
+        binding = -1  # j* = argmin over ∂w_i/∂q_j ≠ 0 of k_sijM (first on ties)
+        for j in range(n):
+            if magnitude[i, j] > 0.0 and (binding < 0 or k_max[i, j] < k_max[i, binding]):
+                binding = j
+        if binding >= 0:
+            k[i, :] = fraction[i] * k_max[i, binding]
+            scale = fraction[i] * headroom[i, binding]
+            for j in range(n):
+                qdot_s[i, j] = scale * (gradients[i, j] / magnitude[i, binding])
+    return k, qdot_s, mu
 
 
 class FuzzySelfMotionPlanner(LeafSystem):
@@ -117,6 +155,9 @@ class FuzzySelfMotionPlanner(LeafSystem):
         weights: a_si > 0, one per task (paper: 0.5, 0.5).
         qdot_min, qdot_max: joint-speed limits q̇_jm < q̇_jM of the n reduced
             coordinates (rad/s).
+        distribution: reading of Eq. 18, one of `DISTRIBUTIONS`:
+            "per_joint" (default; the paper's printed k_sij) or "gradient"
+            (ours: one gain k_si per task, q̇_si along ∇w_i); see the module doc.
 
     .. pydrake_system::
 
@@ -131,16 +172,21 @@ class FuzzySelfMotionPlanner(LeafSystem):
         - rule_activations
 
     ``safety_margins`` is u (n_s), ``objective_gradients`` ∂w_i/∂q row-major
-    (n_s n), ``joint_speeds`` q̇ (n). ``self_motion_gains`` is k_sij and
+    (n_s n), ``joint_speeds`` q̇ (n). ``self_motion_gains`` is k_sij
+    ("per_joint") or k_si repeated on each of the n joints ("gradient"), and
     ``self_motion_velocities`` q̇_si, both row-major (n_s n);
     ``rule_activations`` the firing strengths of the rules ZE→VB, VS→BG,
     QS→ME, SM→SM, NS→ZE per task, row-major (n_s 5). The outputs are direct
     feedthrough (no state).
     """
 
-    def __init__(self, weights, qdot_min, qdot_max):
+    def __init__(self, weights, qdot_min, qdot_max, distribution="per_joint"):
         super().__init__()
         self._weights, self._qdot_min, self._qdot_max = _validated(weights, qdot_min, qdot_max)
+        if distribution not in DISTRIBUTIONS:
+            raise ValueError(f"fuzzy planner: distribution {distribution!r} is not one of "
+                             f"{DISTRIBUTIONS}")
+        self._along_gradient = distribution == "gradient"
         n_s, n = len(self._weights), len(self._qdot_min)
         self.num_tasks, self.num_joints = n_s, n
         self._u_port = self.DeclareVectorInputPort("safety_margins", n_s)
@@ -158,7 +204,8 @@ class FuzzySelfMotionPlanner(LeafSystem):
         n_s, n = self.num_tasks, self.num_joints
         k, qdot_s, mu = plan_self_motion(
             self._u_port.Eval(context), self._grad_port.Eval(context).reshape(n_s, n),
-            self._qdot_port.Eval(context), self._qdot_min, self._qdot_max, self._weights)
+            self._qdot_port.Eval(context), self._qdot_min, self._qdot_max, self._weights,
+            self._along_gradient)
         abstract_value.set_value((k.ravel(), qdot_s.ravel(), mu.ravel()))
 
     def _output(self, i):

@@ -1,6 +1,7 @@
 """EGPM resolver: Eq. 8 identities, J_E J_E^† = I, the deterministic first
 assignment, Procrustes continuity along a motion (and the raw SVD's jumps),
-the integrals x_s and x_sd, the ZOH timing, and a short closed-loop run."""
+the integrals x_s and x_sd, the ẍ_sd filter, the ZOH timing, and a short
+closed-loop run."""
 
 import numpy as np
 import pytest
@@ -75,7 +76,7 @@ def test_extended_jacobian_inverse_from_kernel(m, n, sizes):
         for aligned in (True, False):
             out = np.empty(layout.size)
             egpm_step(prev, 0.0, np.zeros(m), J, *np.zeros((3, m)), rng.normal(size=n),
-                      rng.normal(size=(len(sizes), n)), offsets, 1e-3, aligned, out)
+                      rng.normal(size=(len(sizes), n)), offsets, 1e-3, 0.0, aligned, out)
             v = layout.unpack(out)
             residual = np.abs(v["J_E"] @ v["J_E_pinv"] - np.eye(n)).max()
             worst = max(worst, residual)
@@ -141,7 +142,7 @@ def test_kernel_transport_equals_procrustes_on_svd_basis():
             J_new = J + scale * rng.normal(size=J.shape)
             out = np.empty(layout.size)
             egpm_step(prev, 0.0, np.zeros(m), J_new, *np.zeros((3, m)), np.zeros(n),
-                      np.zeros((len(sizes), n)), offsets, 1e-3, True, out)
+                      np.zeros((len(sizes), n)), offsets, 1e-3, 0.0, True, out)
             expected = procrustes_align(np.vstack(svd_null_blocks(J_new, sizes)), Z_prev)
             np.testing.assert_allclose(layout.unpack(out)["null_basis"], expected, atol=1e-12)
 
@@ -158,7 +159,7 @@ def test_transport_falls_back_when_null_space_turns_away():
     prev[layout.slices["J_E"]] = np.vstack([J, Z_prev]).ravel()
     out = np.empty(layout.size)
     egpm_step(prev, 0.0, np.zeros(3), J, *np.zeros((3, 3)), np.zeros(5), np.zeros((2, 5)),
-              np.array([0, 1, 2]), 1e-3, True, out)
+              np.array([0, 1, 2]), 1e-3, 0.0, True, out)
     check_eq8(J, split_blocks(layout.unpack(out)["null_basis"], [1, 1]))
 
 
@@ -248,6 +249,61 @@ def test_extended_task_integrals():
         np.testing.assert_allclose(v["x_E"][k][:m], arm(q)[0], atol=1e-14)
 
 
+def test_unfiltered_xddot_sd_is_the_raw_difference_to_the_bit():
+    h = 1e-3
+    for continuity in ("procrustes", "raw_svd"):
+        held, _, layout = run_path(continuity, h, duration=0.05)
+        xd_sd = held[:, layout.slices["xdot_Ed"]][:, 3:]
+        xdd_sd = held[:, layout.slices["xddot_Ed"]][:, 3:]
+        np.testing.assert_array_equal(xdd_sd[1:], (xd_sd[1:] - xd_sd[:-1]) / h)
+
+
+def fixed_arm_run(T_f, h, xdot_sd, num_steps):
+    """ẋ_sd and ẍ_sd (num_steps + 1, 2) of the resolution at a fixed arm pose, with
+    q̇_si = xdot_sd(t)_i · J_si so that ẋ_sd(t) = xdot_sd(t) (J_si J_siᵀ = 1)."""
+    q = np.array([0.3, 0.8, -0.6, 0.9, -0.4])
+    x, J = arm(q)
+    Z = deterministic_null_basis(J, [1, 1])
+    resolution = EgpmResolution(lambda zeta: (x, J), [1, 1], h,
+                                xddot_sd_filter_time_constant=T_f)
+    zeros = np.zeros(3)
+    held = [resolution.initial(0.0, q, np.zeros(5), x, zeros, zeros, xdot_sd(0.0)[:, None] * Z,
+                               directions=Z)]
+    for k in range(1, num_steps + 1):
+        held.append(resolution.step(held[-1], k * h, q, np.zeros(5), x, zeros, zeros,
+                                    xdot_sd(k * h)[:, None] * Z))
+    held = np.array(held)
+    layout = HeldLayout(5, 3)
+    xd_sd = held[:, layout.slices["xdot_Ed"]][:, 3:]
+    np.testing.assert_allclose(xd_sd, [xdot_sd(k * h) for k in range(num_steps + 1)],
+                               atol=1e-14)
+    return xd_sd, held[:, layout.slices["xddot_Ed"]][:, 3:]
+
+
+def test_filtered_xddot_sd_is_the_discrete_first_order_response():
+    h, T_f, step, slope = 1e-3, 5e-3, 0.7, 2.5
+    # Task 1: ẋ_sd steps by 0.7 at t = 3h; task 2: ẋ_sd = 2.5 t.
+    xdot_sd = lambda t: np.array([step if t > 2.5 * h else 0.0, slope * t])  # noqa: E731
+    k = np.arange(41)
+    pole = T_f / (T_f + h)
+    _, raw = fixed_arm_run(0.0, h, xdot_sd, 40)
+    np.testing.assert_allclose(raw[:, 0], np.where(k == 3, step / h, 0.0), rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(raw[1:, 1], slope, rtol=1e-12, atol=1e-10)
+    _, filtered = fixed_arm_run(T_f, h, xdot_sd, 40)
+    # An impulse Δ/h in the difference: (1 − pole) pole^(k−3) Δ/h from k = 3 on.
+    impulse = np.where(k >= 3, (1 - pole) * pole ** np.maximum(k - 3, 0) * step / h, 0.0)
+    np.testing.assert_allclose(filtered[:, 0], impulse, rtol=1e-12, atol=1e-10)
+    # A step a in the difference: (1 − pole^k) a.
+    np.testing.assert_allclose(filtered[:, 1], (1 - pole ** k) * slope, rtol=1e-12, atol=1e-10)
+
+
+def test_filtered_xddot_sd_follows_a_ramp_at_steady_state():
+    h, T_f, slope = 1e-3, 0.02, -1.3
+    _, xdd_sd = fixed_arm_run(T_f, h, lambda t: np.array([slope * t, 0.4 * slope * t]), 2000)
+    assert abs(xdd_sd[20, 0] - slope) > 0.3 * abs(slope)  # still lagging after T_f
+    np.testing.assert_allclose(xdd_sd[-1], [slope, 0.4 * slope], rtol=0, atol=1e-9)
+
+
 def fix_inputs(resolver, context, q, qd, qdot_s):
     resolver.GetInputPort("plant_state").FixValue(context, np.concatenate([q, qd]))
     x, _ = arm(q)
@@ -294,6 +350,27 @@ def test_system_ports_and_zero_order_hold():
                                    expected[layout.slices[name]], atol=1e-14)
 
 
+def test_system_filters_xddot_sd_with_its_time_constant():
+    h, T_f = 1e-3, 4e-3
+    resolver = EgpmResolver(arm, [1, 1], num_positions=5, control_period=h,
+                            xddot_sd_filter_time_constant=T_f)
+    context = resolver.CreateDefaultContext()
+    q, qd = smooth_path(0.0)
+    fix_inputs(resolver, context, q, qd, rng.normal(size=(2, 5)))
+    Simulator(resolver, context).AdvanceTo(2.5 * h)
+    held = context.get_discrete_state(0).value().copy()
+    qdot_s = rng.normal(size=(2, 5))
+    fix_inputs(resolver, context, q, qd, qdot_s)
+    context.SetTime(3 * h)
+    slice_ = HeldLayout(5, 3).slices["xddot_Ed"]
+    expected = {T: EgpmResolution(arm, [1, 1], h, xddot_sd_filter_time_constant=T).step(
+        held, 3 * h, q, qd, arm(q)[0], np.zeros(3), np.zeros(3), qdot_s)[slice_]
+        for T in (0.0, T_f)}
+    xdd_Ed = resolver.GetOutputPort("xddot_Ed").Eval(context)
+    np.testing.assert_array_equal(xdd_Ed, expected[T_f])
+    assert np.abs(xdd_Ed[3:] - expected[0.0][3:]).min() > 1.0  # the raw difference differs
+
+
 def test_reduced_speeds_are_indices_of_velocity_vector():
     # The mobile plant's layout: ζ (8), v (8), q̇ = v[3:8].
     def kinematics(zeta):
@@ -319,6 +396,14 @@ def test_reduced_speeds_are_indices_of_velocity_vector():
     (dict(block_sizes=[1, 0]), r"each of size ≥ 1"),
     (dict(block_sizes=[1, 1], control_period=0.0), "control_period 0.0 is not positive"),
     (dict(block_sizes=[1, 1], reduced_speed_indices=[3, 9]), "must index the 5 velocities"),
+    (dict(block_sizes=[1, 1], xddot_sd_filter_time_constant=-1e-3),
+     r"xddot_sd_filter_time_constant -0.001 must be finite and ≥ 0"),
+    (dict(block_sizes=[1, 1], xddot_sd_filter_time_constant=np.inf),
+     r"xddot_sd_filter_time_constant inf must be finite"),
+    (dict(block_sizes=[1, 1], xddot_sd_filter_time_constant=np.nan),
+     r"xddot_sd_filter_time_constant nan must be finite"),
+    (dict(block_sizes=[1, 1], xddot_sd_filter_time_constant="slow"),
+     r"xddot_sd_filter_time_constant slow must be finite"),
 ])
 def test_bad_construction_refused(kwargs, message):
     with pytest.raises(ValueError, match=message) as error:
