@@ -23,12 +23,12 @@ from common import machine
 from diagrams.run import KINDS
 from diagrams.scenario_io import load_scenario, with_duration
 from diagrams.simulate import simulate
-from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkWeights,
-                                                rannc_step)
+from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
+                                                NetworkWeights, rannc_step)
 from systems.dls_gpm_controller import DlsGpmController
 from systems.egpm_resolver import EgpmResolver
 
-SCENARIOS = ["mm_egpm_fuzzy_nn_tuned", "mm_dls_gpm_tuned", "mm_egpm_fuzzy_nn", "mm_dls_gpm"]
+SCENARIOS = ["mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned", "mm_egpm_fuzzy_nn", "mm_dls_gpm"]
 
 
 class Timed:
@@ -66,10 +66,14 @@ def rannc_kernel_us(num_hidden, repeats=3000):
     five networks of num_hidden units on the 28 inputs."""
     n, nq = 5, 8
     rng = np.random.default_rng(0)
-    weights = NetworkWeights.random(n, num_hidden, nq + 4 * n, 0.05, 0).flat()
-    args = (weights, rng.normal(size=2 * nq), np.arange(3, 8), *rng.normal(size=(5, n)),
+    inputs = NetworkInputs.paper(nq, n)
+    weights = NetworkWeights.random(n, num_hidden, inputs.size, 0.05, 0).flat()
+    args = (weights, rng.normal(size=2 * nq), np.arange(3, 8),
+            (inputs.periodic, inputs.kept, inputs.speed_scale, inputs.position_scale,
+             inputs.velocity_scale, inputs.acceleration_scale), *rng.normal(size=(5, n)),
             rng.normal(size=n * n), np.vstack([np.ones((4, n)), np.eye(n)]),
-            np.array([1e-3, 0.01, 0.05, 1.0]), *np.zeros((4, n)), np.empty((n, num_hidden)))
+            np.array([1e-3, 0.01, 0.05, 1.0]), *np.zeros((4, n)), np.empty((n, num_hidden)),
+            np.empty(inputs.size))
     rannc_step(*args)
     samples = []
     for _ in range(repeats):
@@ -119,7 +123,7 @@ def main():
               f"| {1e6 * np.percentile(steps, 99):.0f} |")
 
     print("\nRANNC by network size N_h (five networks, 28 inputs): the compiled step alone,"
-          "\nand the real-time factor of mm_egpm_fuzzy_nn_tuned (1 s runs):\n")
+          "\nand the real-time factor of mm_egpm_fuzzy_nn_learning (1 s runs):\n")
     print("| N_h | weights | kernel, median µs | real-time factor |")
     print("|---|---|---|---|")
     for num_hidden in (25, 50, 100, 200, 400, 800):

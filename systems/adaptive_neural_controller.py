@@ -5,7 +5,7 @@
 
 ĥ_NN has one component per extended-task coordinate, each a 3-layer MISO
 network f_k = Σ_j tanh(Σ_i x_i w_ihkji + θ_hkj) w_hokj + θ_ok on the inputs
-x_in = [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed]. Every weight and threshold θ adapts by
+x_in = [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed] (or ours, normalised: `NetworkInputs`). Every weight and threshold θ adapts by
 Eq. 28, θ̇ = −Γ_θ r_k ∂ĥ_k/∂θ, advanced by explicit Euler at the control rate.
 The K networks are one batched computation: weights are stacked arrays
 W_ih (K, N_h, N_in), θ_h (K, N_h), w_ho (K, N_h), θ_o (K,).
@@ -70,6 +70,121 @@ def adapt_weights(weights, hidden, x, r, gamma, h):
            np.asarray(x, dtype=float), h * gamma * np.asarray(r, dtype=float))
 
 
+@dataclass(frozen=True)
+class NetworkInputs:
+    """Which signals the networks see, and how they are scaled:
+
+        x_in = [cos ζ_p, sin ζ_p (p ∈ periodic), ζ_i (i ∈ kept), s_q ∘ q̇,
+                s_x ∘ x_Ed, s_v ∘ ẋ_Ed, s_a ∘ ẍ_Ed]
+
+    (x_Ed left out when s_x is empty). `paper` is the printed x_in = [ζ, q̇,
+    x_Ed, ẋ_Ed, ẍ_Ed]; `normalised` is ours (see its docstring).
+    """
+
+    periodic: np.ndarray  # indices of ζ fed as (cos, sin)
+    kept: np.ndarray  # indices of ζ fed as they are
+    speed_scale: np.ndarray  # s_q (n,)
+    position_scale: np.ndarray  # s_x (n,) or (0,)
+    velocity_scale: np.ndarray  # s_v (n,)
+    acceleration_scale: np.ndarray  # s_a (n,)
+
+    @property
+    def size(self):
+        return (2 * len(self.periodic) + len(self.kept) + len(self.speed_scale)
+                + len(self.position_scale) + len(self.velocity_scale)
+                + len(self.acceleration_scale))
+
+    @staticmethod
+    def paper(num_positions, n):
+        """x_in = [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed], unscaled (paper, Sec. III)."""
+        ones = np.ones(n)
+        return NetworkInputs(np.zeros(0, np.int64), np.arange(num_positions, dtype=np.int64),
+                             ones, ones, ones, ones)
+
+    @staticmethod
+    def normalised(periodic, kept, speed_limits, velocity_scale, acceleration_scale):
+        """Ours: angles that grow without bound (the heading) as (cos, sin),
+        the positions and wheel angles left out (the dynamics do not depend on
+        them), bounded joint angles as they are (rad), q̇ divided by the speed
+        limits, x_Ed left out (unbounded; its error is the PID's job), ẋ_Ed and
+        ẍ_Ed divided by velocity_scale (m/s or rad/s) and acceleration_scale
+        (m/s² or rad/s²): every input of order one."""
+        n = len(speed_limits)
+        return NetworkInputs(np.asarray(periodic, np.int64), np.asarray(kept, np.int64),
+                             1.0 / np.asarray(speed_limits, float), np.zeros(0),
+                             np.full(n, 1.0 / velocity_scale),
+                             np.full(n, 1.0 / acceleration_scale))
+
+
+@njit(cache=True)
+def fill_network_inputs(state, speeds, periodic, kept, s_q, s_x, s_v, s_a, x_Ed, xd_Ed,
+                        xdd_Ed, x_in):
+    """x_in ← the `NetworkInputs` layout, from the plant state [ζ; ζ̇] and
+    the desired extended task."""
+    nq = state.shape[0] // 2
+    k = 0
+    for p in periodic:
+        x_in[k] = np.cos(state[p])
+        x_in[k + 1] = np.sin(state[p])
+        k += 2
+    for i in kept:
+        x_in[k] = state[i]
+        k += 1
+    for a in range(speeds.shape[0]):
+        x_in[k] = s_q[a] * state[nq + speeds[a]]
+        k += 1
+    for a in range(s_x.shape[0]):
+        x_in[k] = s_x[a] * x_Ed[a]
+        k += 1
+    for a in range(s_v.shape[0]):
+        x_in[k] = s_v[a] * xd_Ed[a]
+        k += 1
+    for a in range(s_a.shape[0]):
+        x_in[k] = s_a[a] * xdd_Ed[a]
+        k += 1
+
+
+def effective_gains(K_P, K_robust, boundary_layer):
+    """The gain of each row of the discrete loop on r near r = 0: K_P + K/φ
+    with a boundary layer φ > 0; infinite for the printed sgn(r) (a relay)."""
+    K_P = np.asarray(K_P, dtype=float)
+    if boundary_layer > 0.0:
+        return K_P + np.asarray(K_robust, dtype=float) / boundary_layer
+    return np.full(K_P.shape, np.inf)
+
+
+def discrete_loop_margin(J_E, M_bar, gains, h):
+    """Discrete-time margin of the RANNC loop at one configuration.
+
+    Near the desired motion the closed loop on r is Λ_E ṙ ≈ −K r, with
+    Λ_E = J_E⁻ᵀ M̄ J_E⁻¹ the reflected inertia in x_E and K = diag(gains);
+    held over h, r_{k+1} ≈ (I − h Λ_E⁻¹ K) r_k, stable when every eigenvalue of
+    h K^½ Λ_E⁻¹ K^½ is below 2 (Λ_E⁻¹ = J_E M̄⁻¹ J_Eᵀ needs no inverse of J_E).
+    With equal gains k on every row this is k < 2 λ_min(Λ_E)/h.
+
+    Args:
+        J_E (n, n), M_bar (n, n), gains: effective gains (n,) (`effective_gains`;
+        inf for a sign term), h: control period (s).
+    Returns:
+        dict: margin = 2 / (h μ_max) (> 1 stable; 0 with a sign term),
+        rows = the rows taking part in the critical mode (share of its
+        eigenvector ≥ 0.1, or the rows with a sign term), limit = 2 λ_min(Λ_E)/h
+        (the per-row bound), gains.
+    """
+    gains = np.asarray(gains, dtype=float)
+    inverse_inertia = J_E @ np.linalg.solve(M_bar, J_E.T)  # Λ_E⁻¹
+    lam_min = 1.0 / np.linalg.eigvalsh(0.5 * (inverse_inertia + inverse_inertia.T))[-1]
+    limit = 2.0 * lam_min / h
+    if not np.all(np.isfinite(gains)):
+        return {"margin": 0.0, "rows": np.flatnonzero(~np.isfinite(gains)).tolist(),
+                "limit": limit, "gains": gains.tolist()}
+    root = np.sqrt(gains)
+    mu, vectors = np.linalg.eigh(root[:, None] * inverse_inertia * root[None, :])
+    critical = vectors[:, -1] ** 2
+    return {"margin": 2.0 / (h * mu[-1]), "rows": np.flatnonzero(critical >= 0.1).tolist(),
+            "limit": limit, "gains": gains.tolist()}
+
+
 @njit(cache=True)
 def robust_term(r, boundary_layer):
     """sgn(r) as in the paper (boundary_layer = 0), or the saturation r/φ
@@ -122,33 +237,30 @@ def _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
 
 
 @njit(cache=True)
-def rannc_step(weights, state, speeds, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J_E, gains, params,
-               integral, tau, h_nn, r, hidden):
+def rannc_step(weights, state, speeds, inputs, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J_E, gains,
+               params, integral, tau, h_nn, r, hidden, x_in):
     """One control step of RANNC (Eqs. 21–28), everything in place.
 
     Args:
         weights: the K networks' weights, flat as `NetworkWeights.flat` (updated
             by Eq. 28 when params[3] ≠ 0).
         state: plant state [ζ; ζ̇] (2 nζ); speeds: indices of q̇ in ζ̇ (n).
+        inputs: the fields of `NetworkInputs` as a tuple (periodic, kept, s_q,
+            s_x, s_v, s_a).
         x_E, xd_E, x_Ed, xd_Ed, xdd_Ed: extended task and its desired values (n
             each); J_E (n n, row-major).
         gains: rows Λ, K_P, K_I, K, and (S̄ᵀB)⁻¹ below them ((4 + n), n).
         params: [h (s), Γ, φ (boundary layer), adapt (0/1)].
         integral: ∫r dt (n), advanced by h r; tau: τ (n); h_nn: ĥ_NN (n);
-        r: filtered error (n); hidden: scratch (n, N_h).
+        r: filtered error (n); hidden: scratch (n, N_h); x_in: scratch (N_in).
     """
     n = r.shape[0]
-    nq = state.shape[0] // 2
     H = hidden.shape[1]
-    I = nq + n + 3 * n
-    x_in = np.empty(I)  # [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed]
-    for i in range(nq):
-        x_in[i] = state[i]
+    I = x_in.shape[0]
+    periodic, kept, s_q, s_x, s_v, s_a = inputs
+    fill_network_inputs(state, speeds, periodic, kept, s_q, s_x, s_v, s_a, x_Ed, xd_Ed, xdd_Ed,
+                        x_in)
     for a in range(n):
-        x_in[nq + a] = state[nq + speeds[a]]
-        x_in[nq + n + a] = x_Ed[a]
-        x_in[nq + 2 * n + a] = xd_Ed[a]
-        x_in[nq + 3 * n + a] = xdd_Ed[a]
         # r = ẋ_E − ẋ_r, ẋ_r = ẋ_Ed − Λ (x_E − x_Ed)
         r[a] = xd_E[a] - (xd_Ed[a] - gains[0, a] * (x_E[a] - x_Ed[a]))
     a1, a2 = n * H * I, n * H * (I + 1)
@@ -189,6 +301,7 @@ class AdaptiveNeuralController(LeafSystem):
         input_matrix_inverse: (S̄ᵀB)⁻¹ (n, n); identity by default.
         boundary_layer: φ of the sgn term (0: sgn as in the paper).
         adapt: False freezes the weights (Eq. 28 switched off).
+        inputs: the networks' `NetworkInputs` (default: the paper's x_in).
 
     .. pydrake_system::
 
@@ -209,14 +322,18 @@ class AdaptiveNeuralController(LeafSystem):
 
     def __init__(self, num_positions, reduced_speed_indices, num_hidden, Lambda, K_P, K_I,
                  K_robust, gamma, weight_scale, seed, control_period,
-                 input_matrix_inverse=None, boundary_layer=0.0, adapt=True):
+                 input_matrix_inverse=None, boundary_layer=0.0, adapt=True, inputs=None):
         super().__init__()
         n = len(Lambda)
         self._speeds = np.asarray(reduced_speed_indices, dtype=np.int64)
         if self._speeds.shape != (n,):
             raise ValueError(f"RANNC: {len(self._speeds)} reduced speeds for {n} gains; "
                              f"the extended task needs one per reduced speed")
-        num_inputs = num_positions + len(self._speeds) + 3 * n
+        inputs = NetworkInputs.paper(num_positions, n) if inputs is None else inputs
+        self._inputs = (inputs.periodic, inputs.kept, inputs.speed_scale, inputs.position_scale,
+                        inputs.velocity_scale, inputs.acceleration_scale)
+        num_inputs = inputs.size
+        self._x_in = np.empty(num_inputs)  # scratch
         # Rows Λ, K_P, K_I, K and (S̄ᵀB)⁻¹ (identity by default: the reference robot).
         B_inv = np.eye(n) if input_matrix_inverse is None else np.asarray(
             input_matrix_inverse, float)
@@ -257,10 +374,10 @@ class AdaptiveNeuralController(LeafSystem):
         # discrete_state starts as a copy of the current state: the kernel
         # updates it in place (views), without copying 30 000 weights again.
         rannc_step(discrete_state.get_mutable_value(self._weights_index),
-                   self._state_port.Eval(context), self._speeds,
+                   self._state_port.Eval(context), self._speeds, self._inputs,
                    *(p.Eval(context) for p in self._task_ports), self._J_E_port.Eval(context),
                    self._gains, params,
                    discrete_state.get_mutable_value(self._integral_index),
                    discrete_state.get_mutable_value(self._tau_index),
                    discrete_state.get_mutable_value(self._h_index),
-                   discrete_state.get_mutable_value(self._r_index), self._hidden)
+                   discrete_state.get_mutable_value(self._r_index), self._hidden, self._x_in)

@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkWeights,
-                                                adapt_weights, network_forward,
+from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
+                                                NetworkWeights, adapt_weights,
+                                                discrete_loop_margin, effective_gains,
+                                                fill_network_inputs, network_forward,
                                                 rannc_task_force, robust_term)
 
 rng = np.random.default_rng(11)
@@ -138,3 +140,69 @@ def test_a_control_step_is_the_papers_laws_in_order():
     np.testing.assert_allclose(state.get_value(1), integral + 1e-3 * r, rtol=1e-12)
     adapt_weights(weights, hidden, x_in, r, 0.01, 1e-3)
     np.testing.assert_allclose(state.get_value(0), weights.flat(), rtol=1e-12, atol=1e-15)
+
+
+def test_normalised_inputs_layout():
+    """x_in = [cos φ, sin φ, q_a, q̇ / q̇_lim, ẋ_Ed / v, ẍ_Ed / a], written by hand."""
+    inputs = NetworkInputs.normalised([2], [5, 6, 7], [10.0, 10.0, 2.0, 2.0, 2.0], 0.5, 4.0)
+    state = rng.normal(size=16)
+    x_Ed, xd_Ed, xdd_Ed = rng.normal(size=(3, 5))
+    x_in = np.empty(inputs.size)
+    fill_network_inputs(state, np.arange(3, 8), inputs.periodic, inputs.kept, inputs.speed_scale,
+                        inputs.position_scale, inputs.velocity_scale, inputs.acceleration_scale,
+                        x_Ed, xd_Ed, xdd_Ed, x_in)
+    expected = np.concatenate([[np.cos(state[2]), np.sin(state[2])], state[5:8],
+                               state[8:][3:8] / [10, 10, 2, 2, 2], xd_Ed / 0.5, xdd_Ed / 4.0])
+    assert inputs.size == 20
+    np.testing.assert_allclose(x_in, expected, rtol=1e-15)
+    # The paper's layout is [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed], bit for bit.
+    paper = NetworkInputs.paper(8, 5)
+    x_in = np.empty(paper.size)
+    fill_network_inputs(state, np.arange(3, 8), paper.periodic, paper.kept, paper.speed_scale,
+                        paper.position_scale, paper.velocity_scale, paper.acceleration_scale,
+                        x_Ed, xd_Ed, xdd_Ed, x_in)
+    np.testing.assert_array_equal(x_in, np.concatenate([state[:8], state[8:][3:8], x_Ed, xd_Ed,
+                                                        xdd_Ed]))
+
+
+def random_spd(n):
+    A = rng.normal(size=(n, n))
+    return A @ A.T + 0.1 * np.eye(n)
+
+
+def test_loop_margin_predicts_the_stability_of_the_held_loop():
+    """margin > 1 ⇔ the map r ← (I − h Λ_E⁻¹ K) r is stable (spectral radius < 1),
+    against the map's eigenvalues computed directly."""
+    h = 1e-3
+    for _ in range(200):
+        J_E, M_bar = rng.normal(size=(5, 5)), random_spd(5)
+        inertia = np.linalg.inv(J_E).T @ M_bar @ np.linalg.inv(J_E)  # Λ_E
+        gains = rng.uniform(1.0, 3.0 * 2.0 * np.linalg.eigvalsh(inertia)[0] / h, 5)
+        result = discrete_loop_margin(J_E, M_bar, gains, h)
+        step = np.eye(5) - h * np.linalg.solve(inertia, np.diag(gains))
+        radius = np.abs(np.linalg.eigvals(step)).max()
+        assert (result["margin"] > 1.0) == (radius < 1.0)
+        # Equal gains: the bound 2 λ_min(Λ_E)/h is exact.
+        k = 0.5 * result["limit"]
+        assert discrete_loop_margin(J_E, M_bar, np.full(5, k), h)["margin"] == pytest.approx(2.0)
+
+
+def test_the_papers_gains_are_beyond_the_discrete_limit_of_this_robot():
+    """At ζ = 0 the lightest direction of x_E has λ_min(Λ_E) ≈ 0.03 (2 λ_min/h ≈ 56 at
+    1 kHz): K_P + K/φ = 25 + 3/0.05 = 85 is unstable, 25 + 3/0.5 = 31 is not, and the
+    printed sgn term has no margin at all."""
+    from systems.egpm_resolver import deterministic_null_basis
+    from systems.mobile_manipulator import REFERENCE_ROBOT, MobileManipulatorModel
+
+    model = MobileManipulatorModel(REFERENCE_ROBOT)
+    zeta, qdot = np.zeros(8), np.zeros(5)
+    J = model.reduced_jacobian(zeta)
+    J_E = np.vstack([J, deterministic_null_basis(J, [1, 1])])
+    M_bar = model.reduced_dynamics(zeta, qdot)[0]
+    tight = discrete_loop_margin(J_E, M_bar, effective_gains([25.0] * 5, [3.0] * 5, 0.05), 1e-3)
+    assert 40.0 < tight["limit"] < 80.0
+    assert tight["margin"] < 1.0 and tight["rows"]
+    wide = discrete_loop_margin(J_E, M_bar, effective_gains([25.0] * 5, [3.0] * 5, 0.5), 1e-3)
+    assert wide["margin"] > 1.0
+    relay = discrete_loop_margin(J_E, M_bar, effective_gains([25.0] * 5, [10.0] * 5, 0.0), 1e-3)
+    assert relay["margin"] == 0.0 and relay["rows"] == [0, 1, 2, 3, 4]
