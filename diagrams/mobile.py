@@ -23,11 +23,12 @@ from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
-                                  require_positive)
+from diagrams.metrics import StepLogs
+from diagrams.scenario_io import (ModelErrorConfig, ScenarioError, require_length,
+                                  require_nonnegative, require_positive)
 from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
-from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
+from systems.mobile_manipulator import (ARM_LINK_NAMES, REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
                                         AddMobileManipulator, RobotDataError)
 from systems.support_forces import (MakeLiftOffCheck, SupportForces,
                                     quasi_static_support_forces, support_matrix)
@@ -94,6 +95,8 @@ class MobileRun:
     max_joint_speed: float = 50.0
     # Integrator and accuracy of the continuous plant.
     simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
+    # The simulated plant's departure from the robot data the controllers use.
+    model_error: ModelErrorConfig = dc.field(default_factory=ModelErrorConfig)
 
     def validate_run(self):
         """Checks the common fields; ScenarioError naming the field."""
@@ -109,6 +112,7 @@ class MobileRun:
         require_positive("max_joint_speed", self.max_joint_speed)
         require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
         require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
+        self.model_error.model_error(len(ARM_LINK_NAMES))
 
 
 @dc.dataclass
@@ -162,6 +166,7 @@ class MobileDiagram:
     systems: dict  # name → leaf system (wheel_constraints, support_forces, controller)
     log_shapes: dict = dc.field(default_factory=dict)  # results key → per-sample shape
     visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
+    step_loggers: dict = dc.field(default_factory=dict)  # diagrams.metrics signals, every step
 
 
 def mobile_path(arrays):
@@ -172,10 +177,12 @@ def mobile_path(arrays):
     return np.column_stack([arrays["q"][:, :2], np.zeros(len(arrays["q"]))])
 
 
-def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold, meshcat=None):
+def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold, meshcat=None,
+                   model_error=None):
     """The robot's MultibodyPlant with its WheelConstraints and SupportForces,
     wired to each other; with a Meshcat, also a SceneGraph and a recording
     MeshcatVisualizer. The caller connects the actuation (`ConnectActuation`).
+    `model_error` (a ModelErrorConfig) changes this plant only.
 
     Returns (plant, wheel_constraints, support_forces, robot parameters,
     visualizer or None).
@@ -186,7 +193,8 @@ def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold, meshcat=None)
     else:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("mobile_manipulator")
-    AddMobileManipulator(plant, params)
+    AddMobileManipulator(plant, params, None if model_error is None
+                         else model_error.model_error(len(ARM_LINK_NAMES)))
     plant.Finalize()
     try:
         params.check_against_plant(plant)
@@ -228,6 +236,13 @@ def mobile_loggers(builder, plant, wheels, support, actuation, period):
     }
 
 
+def mobile_step_ports(support, actuation):
+    """The per-control-step signals every mobile run's metrics read
+    (diagrams.metrics): actuation, support forces and w2."""
+    return {"tau": actuation, "support_forces": support.GetOutputPort("support_forces"),
+            "tip_over_objective": support.GetOutputPort("tip_over_objective")}
+
+
 def mobile_info(plant, params):
     """Robot data for the results file, at rest at ζ = 0: contact points,
     static support forces, weight, footprint, names."""
@@ -253,7 +268,8 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     controller (and, with a Meshcat, the visualizer)."""
     builder = DiagramBuilder()
     plant, wheels, support, params, visualizer = AddMobilePlant(
-        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat)
+        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat,
+        scenario.model_error)
     controller = builder.AddNamedSystem("joint_space_controller", MobileJointSpaceController(
         plant, scenario.profile, scenario.wheel_gain, scenario.arm_kp, scenario.arm_kd,
         scenario.control_period, params))
@@ -267,6 +283,9 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
                                             builder, period)
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
+    step_loggers = StepLogs(builder, {
+        "position_error": controller.GetOutputPort("arm_joint_error"),
+        **mobile_step_ports(support, actuation)}, scenario.control_period)
     diagram = builder.Build()
     diagram.set_name("mobile_open_loop")
     info = mobile_info(plant, params)
@@ -275,7 +294,8 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     return MobileDiagram(diagram, plant, loggers, initial_state, info,
                          [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
                          {"wheel_constraints": wheels, "support_forces": support,
-                          "controller": controller}, visualizer=visualizer)
+                          "controller": controller}, visualizer=visualizer,
+                         step_loggers=step_loggers)
 
 
 def _footprint(params):

@@ -18,17 +18,19 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
+from diagrams.metrics import StepLogs
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRun,
-                             mobile_info, mobile_loggers, plot_mobile_open_loop)
+                             mobile_info, mobile_loggers, mobile_step_ports, plot_mobile_open_loop)
 from diagrams.plots import mark_events, save_figure
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive)
 from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
-from systems.adaptive_neural_controller import AdaptiveNeuralController
+from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
+                                                discrete_loop_margin, effective_gains)
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
 from systems.end_effector_trajectory import EndEffectorTrajectory
-from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
-from systems.mobile_manipulator import (ARM, NUM_REDUCED, WHEELS, ClosedFormCentreOfMass,
+from systems.fuzzy_self_motion_planner import DISTRIBUTIONS, FuzzySelfMotionPlanner
+from systems.mobile_manipulator import (ARM, NUM_REDUCED, PHI, WHEELS, ClosedFormCentreOfMass,
                                         ClosedFormKinematics, MobileManipulatorModel)
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
                                           build_objectives)
@@ -36,6 +38,10 @@ from systems.support_forces import MakeLiftOffCheck, QuasiStaticSupport, tip_ove
 from systems.task_space_error import TaskSpaceError
 
 CONTROLLERS = ("rannc", "dls_gpm")
+NETWORK_INPUTS = ("paper", "normalised")
+# Names of the rows of x_E: the end-effector position, then one null direction
+# per secondary objective.
+EXTENDED_TASK_ROWS = ("x", "y", "z", "s1", "s2")
 # q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the plant's velocity vector ζ̇.
 REDUCED_SPEEDS = [WHEELS.start, WHEELS.start + 1, ARM.start, ARM.start + 1, ARM.start + 2]
 
@@ -78,6 +84,14 @@ class RanncGains:
     boundary_layer: float = 0.0
     # False freezes the weights (Eq. 28 off).
     adapt: bool = True
+    # The networks' inputs: "paper" (x_in = [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed], raw) or
+    # "normalised" (ours: heading as cos/sin, platform position, wheel angles
+    # and x_Ed left out, q̇ over the speed limits, ẋ_Ed and ẍ_Ed over the
+    # scales below; systems.adaptive_neural_controller.NetworkInputs).
+    inputs: str = "paper"
+    # Scales of ẋ_Ed (m/s or rad/s) and ẍ_Ed (m/s² or rad/s²) in "normalised".
+    velocity_scale: float = 1.0
+    acceleration_scale: float = 1.0
 
 
 @dc.dataclass
@@ -119,6 +133,17 @@ class MobileControlScenario(MobileRun):
     # The planner distributes this fraction of the robot's joint-speed limits
     # (1: the limits themselves, as in the paper; ours to lower).
     self_motion_speed_scale: float = 1.0
+    # Eq. 18: "per_joint" (the printed k_sij, one gain per joint: the
+    # self-motion is sgn(∂w/∂q) times a share of the headroom) or "gradient"
+    # (ours: one gain per task, q̇_si = k_si ∂w_i/∂qᵀ keeps the gradient's
+    # direction; systems.fuzzy_self_motion_planner).
+    planner_distribution: str = "per_joint"
+    # T_f (s) of a first-order filter on ẍ_sd, the backward difference of ẋ_sd
+    # (0: the raw difference at the control rate, as printed).
+    xddot_sd_filter_time_constant: float = 0.0
+    # How often the discrete-loop margin of RANNC is evaluated along the run
+    # (s; it is also evaluated at t = 0). A margin below 1 is a warning in meta.
+    loop_margin_check_period: float = 0.01
     rannc: RanncGains = dc.field(default_factory=RanncGains)
     dls: DlsGains = dc.field(default_factory=DlsGains)
 
@@ -134,6 +159,9 @@ class MobileControlScenario(MobileRun):
         require_length("planner_weights", self.planner_weights, len(self.objectives))
         require_positive("planner_weights", self.planner_weights)
         require_positive("self_motion_speed_scale", self.self_motion_speed_scale)
+        require_choice("planner_distribution", self.planner_distribution, DISTRIBUTIONS)
+        require_nonnegative("xddot_sd_filter_time_constant", self.xddot_sd_filter_time_constant)
+        require_positive("loop_margin_check_period", self.loop_margin_check_period)
         g = self.rannc
         require_positive("rannc.num_hidden", g.num_hidden)
         for name in ("Lambda", "K_P", "K_I", "K"):
@@ -142,6 +170,9 @@ class MobileControlScenario(MobileRun):
         require_positive("rannc.gamma", g.gamma)
         require_positive("rannc.weight_scale", g.weight_scale)
         require_nonnegative("rannc.boundary_layer", g.boundary_layer)
+        require_choice("rannc.inputs", g.inputs, NETWORK_INPUTS)
+        require_positive("rannc.velocity_scale", g.velocity_scale)
+        require_positive("rannc.acceleration_scale", g.acceleration_scale)
         d = self.dls
         require_nonnegative("dls.alpha", d.alpha)
         for name in ("K_D", "K_P"):
@@ -172,7 +203,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
     support forces, with the objectives, errors and constraint residual logged."""
     builder = DiagramBuilder()
     plant, wheels, support, params, visualizer = AddMobilePlant(
-        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat)
+        builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat,
+        scenario.model_error)
     state = plant.get_state_output_port()
     model = MobileManipulatorModel(params)
     kinematics = ClosedFormKinematics(params)
@@ -206,6 +238,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         builder.Connect(trajectory.GetOutputPort(name), errors.GetInputPort(name))
 
     extra_logs = {}
+    checks = [MakeLiftOffCheck(support, scenario.lift_off_check_period)]
     if scenario.controller == "rannc":
         speeds = np.zeros((NUM_REDUCED, plant.num_positions() + plant.num_velocities()))
         speeds[np.arange(NUM_REDUCED), plant.num_positions() + np.array(REDUCED_SPEEDS)] = 1.0
@@ -213,7 +246,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         builder.Connect(state, select.get_input_port())
         limits = scenario.self_motion_speed_scale * np.asarray(params.speed_limits, float)
         planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
-            scenario.planner_weights, -limits, limits))
+            scenario.planner_weights, -limits, limits,
+            distribution=scenario.planner_distribution))
         builder.Connect(objectives.GetOutputPort("safety_margins"),
                         planner.GetInputPort("safety_margins"))
         builder.Connect(objectives.GetOutputPort("objective_gradients"),
@@ -221,7 +255,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         builder.Connect(select.get_output_port(), planner.GetInputPort("joint_speeds"))
         resolver = builder.AddNamedSystem("egpm_resolver", EgpmResolver(
             kinematics, [1] * len(scenario.objectives), plant.num_positions(),
-            plant.num_velocities(), REDUCED_SPEEDS, h, scenario.null_space_continuity))
+            plant.num_velocities(), REDUCED_SPEEDS, h, scenario.null_space_continuity,
+            xddot_sd_filter_time_constant=scenario.xddot_sd_filter_time_constant))
         builder.Connect(state, resolver.GetInputPort("plant_state"))
         for name in ("x_d", "xdot_d", "xddot_d"):
             builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
@@ -230,13 +265,20 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         builder.Connect(objectives.GetOutputPort("objective_gradients"),
                         resolver.GetInputPort("objective_gradients"))
         g = scenario.rannc
+        inputs = None if g.inputs == "paper" else NetworkInputs.normalised(
+            [PHI], range(ARM.start, ARM.stop), params.speed_limits, g.velocity_scale,
+            g.acceleration_scale)
         controller = builder.AddNamedSystem("rannc", AdaptiveNeuralController(
             plant.num_positions(), REDUCED_SPEEDS, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
             g.gamma, g.weight_scale, g.seed, h, boundary_layer=g.boundary_layer,
-            adapt=g.adapt))
+            adapt=g.adapt, inputs=inputs))
         builder.Connect(state, controller.GetInputPort("plant_state"))
         for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
             builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
+        checks.append(LoopMarginCheck(
+            MobileManipulatorModel(params, plant), resolver.GetOutputPort("J_E"), resolver,
+            plant, effective_gains(g.K_P, g.K, g.boundary_layer), h,
+            scenario.loop_margin_check_period))
         extra_logs = {
             "null_basis": resolver.GetOutputPort("null_basis"),
             "x_E": resolver.GetOutputPort("x_E"),
@@ -274,16 +316,71 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         loggers[name] = LogVectorOutput(port, builder, period)
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
+    step_loggers = StepLogs(builder, {
+        "position_error": errors.GetOutputPort("position_error"),
+        "objectives": objectives.GetOutputPort("objectives"),
+        **mobile_step_ports(support, actuation)}, h)
     diagram = builder.Build()
     diagram.set_name(f"mobile_{scenario.controller}")
     info = mobile_info(plant, params)
     info["objective_names"] = [spec.name for spec in scenario.objectives]
     info["task_error_meaning"] = "end-effector position error x - x_d (m)"
     return MobileDiagram(diagram, plant, loggers, np.zeros(plant.num_positions() * 2), info,
-                         [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
-                         {"wheel_constraints": wheels, "support_forces": support,
-                          "controller": controller},
-                         {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer)
+                         checks, {"wheel_constraints": wheels, "support_forces": support,
+                                  "controller": controller},
+                         {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer,
+                         step_loggers)
+
+
+class LoopMarginCheck:
+    """A run check (diagrams.simulate, built.checks) that never stops the
+    run: at t = 0 and every `period` s it evaluates RANNC's discrete-loop
+    margin (systems.adaptive_neural_controller.discrete_loop_margin) at the
+    current state, with M̄ of the simulated plant and the resolver's J_E.
+
+    `warnings` holds an event (type "discrete_loop_margin") the first time the
+    margin falls below 1 and whenever the rows taking part change; `metrics()`
+    gives the lowest margin and its time.
+    """
+
+    def __init__(self, model, J_E_port, resolver, plant, gains, h, period):
+        self._model, self._port, self._resolver, self._plant = model, J_E_port, resolver, plant
+        self._gains, self._h, self._period = np.asarray(gains, float), h, period
+        self._n = len(self._gains)
+        self._next = -np.inf
+        self._rows = None
+        self.warnings = []
+        self._lowest = (np.inf, 0.0)
+
+    def __call__(self, root_context):
+        t = root_context.get_time()
+        if t < self._next:
+            return None
+        self._next = t + self._period
+        state = self._plant.get_state_output_port().Eval(
+            self._plant.GetMyContextFromRoot(root_context))
+        n, nq = self._n, self._plant.num_positions()
+        J_E = self._port.Eval(self._resolver.GetMyContextFromRoot(root_context)).reshape(n, n)
+        M_bar = self._model.reduced_dynamics(state[:nq], state[nq + np.array(REDUCED_SPEEDS)])[0]
+        result = discrete_loop_margin(J_E, M_bar, self._gains, self._h)
+        margin = result["margin"]
+        if margin < self._lowest[0]:
+            self._lowest = (margin, t)
+        rows = result["rows"] if margin < 1.0 else None
+        if rows is not None and rows != self._rows:
+            names = ", ".join(EXTENDED_TASK_ROWS[i] if n == len(EXTENDED_TASK_ROWS) else str(i)
+                              for i in rows)
+            gains = ", ".join(f"{self._gains[i]:.4g}" for i in rows)
+            self.warnings.append({
+                "type": "discrete_loop_margin", "time": t, "margin": margin, "rows": rows,
+                "message": f"at t = {t:.4f} s: discrete loop margin {margin:.3g} < 1 on rows "
+                           f"{names} of x_E: effective gain {gains} against the per-row bound "
+                           f"2 λ_min(J_E⁻ᵀ M̄ J_E⁻¹)/h = {result['limit']:.3g}"})
+        self._rows = rows
+        return None
+
+    def metrics(self):
+        return {"min_loop_margin": self._lowest[0], "min_loop_margin_time": self._lowest[1]}
 
 
 def plot_mobile_control(arrays, meta, out_dir, stem):

@@ -8,18 +8,18 @@
 import dataclasses as dc
 
 import numpy as np
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from diagrams.metrics import StepLogs
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive)
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
 from systems.multipriority_resolver import RESOLVER_METHODS, MultiPriorityResolver
-from systems.planar_arm import (PAPER_ARM, URDF_PATH, PlanarRegressor, PlanarTaskKinematics,
+from systems.planar_arm import (PAPER_ARM, AddPlanarArm, PlanarRegressor, PlanarTaskKinematics,
                                 end_effector_position, lumped_parameters, parameter_names)
 from systems.task_trajectories import TaskReferences, TaskTrajectories
 
@@ -134,6 +134,7 @@ class PlanarDiagram:
     initial_state: np.ndarray
     info: dict  # data for the results file (true parameters, lengths, names)
     visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
+    step_loggers: dict = dc.field(default_factory=dict)  # diagrams.metrics signals, every step
 
 
 def BuildPlanarDiagram(scenario, meshcat=None):
@@ -146,7 +147,7 @@ def BuildPlanarDiagram(scenario, meshcat=None):
     else:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("planar_4dof")
-    Parser(plant).AddModels(str(URDF_PATH))
+    AddPlanarArm(plant)
     plant.Finalize()
     n = plant.num_velocities()
 
@@ -191,6 +192,9 @@ def BuildPlanarDiagram(scenario, meshcat=None):
         loggers["a_hat"] = LogVectorOutput(controller.GetOutputPort("a_hat"), builder, period)
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
+    step_loggers = StepLogs(builder, {
+        "position_error": resolver.GetOutputPort("main_task_error"),
+        "tau": controller.GetOutputPort("actuation")}, scenario.control_period)
     visualizer = None
     if meshcat is not None:
         visualizer = add_meshcat(builder, scene_graph, meshcat)
@@ -213,7 +217,8 @@ def BuildPlanarDiagram(scenario, meshcat=None):
         "link_lengths": list(PAPER_ARM.lengths),
     }
     return PlanarDiagram(diagram, plant, loggers,
-                         np.concatenate([scenario.q0, scenario.v0]), info, visualizer)
+                         np.concatenate([scenario.q0, scenario.v0]), info, visualizer,
+                         step_loggers)
 
 
 def planar_path(arrays):

@@ -32,7 +32,6 @@ def _planar_metrics(arrays, meta):
         "main_peak_late": e[late, :2].max() if late.any() else float("nan"),
         "V_rise": max(float(np.diff(V[base]).max()), 0.0) / V[0],
         "q3_min_late": np.abs(arrays["q"][late, 2]).min() if late.any() else float("nan"),
-        "tau_peak": np.abs(arrays["tau"]).max(),
         "estimate_error": (np.abs(arrays["a_hat"][-1] / arrays["a_true"] - 1.0)
                            if "a_hat" in arrays else None),
     }
@@ -46,12 +45,15 @@ def _planar_section(results, undamped):
     m = {name: _planar_metrics(*results[name]) for name in results}
     lines = [f"## {PLANAR_PAPER}", "",
              "| scenario | completed | real-time factor | task errors at 0 s (e1x / e1y / e2 / e3) "
-             "| at 8 s | at end | max rise of V (÷ V0), 0–8 s | peak torque (N m) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| at 8 s | at end | max rise of V (÷ V0), 0–8 s | RMS main-task error, last half "
+             "(m) | peak torque (N m) | torque chatter (N m) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, k in m.items():
+        s = results[name][1]["metrics"]  # every control step
         lines.append(f"| {name} | {'yes' if k['completed'] else 'no'} | {k['rtf']:.1f} | "
                      f"{_fmt(k['e0'])} | {_fmt(k['e8'])} | {_fmt(k['e_end'])} | "
-                     f"{k['V_rise']:.1e} | {k['tau_peak']:.1f} |")
+                     f"{k['V_rise']:.1e} | {s['rms_position_error_late']:.2e} | "
+                     f"{s['peak_torque']:.1f} | {s['torque_chatter']:.3g} |")
     lines.append("")
     n, u, a, d = (m.get(s) for s in PLANAR_SCENARIOS)
     claims = []
@@ -96,86 +98,130 @@ def _planar_section(results, undamped):
 
 MOBILE_PAPER = ("Multiple secondary tasks on a nonholonomic mobile manipulator "
                 "(seed 000, Liu & Li)")
-MOBILE_SCENARIOS = ["mm_open_loop", "mm_egpm_fuzzy_nn", "mm_dls_gpm", "mm_egpm_fuzzy_nn_tuned",
-                    "mm_dls_gpm_tuned"]
-# Tracking statistics skip the initial transient (the path starts moving at t = 0
-# while the robot is at rest).
-TRANSIENT = 2.0
-
-
-def _mobile_metrics(arrays, meta):
-    t = arrays["t"]
-    steady = t >= min(TRANSIENT, t[-1])
-    e = np.linalg.norm(arrays["task_error"], axis=1) if "end_effector" in arrays else None
-    return {
-        "completed": meta["completed"], "t_end": meta["simulated_time"],
-        "events": "; ".join(ev["message"] for ev in meta["events"]) or "none",
-        "rtf": meta["real_time_factor"],
-        "rms": float(np.sqrt(np.mean(e[steady] ** 2))) if e is not None else None,
-        "peak": float(e[steady].max()) if e is not None else None,
-        "w1_min": float(arrays["objectives"][:, 0].min()) if "objectives" in arrays else None,
-        "w2_min": float(arrays["tip_over_objective"].min()),
-        "w2_window": float(arrays["tip_over_objective"][(t >= 8.0) & (t <= 12.0)].min())
-        if np.any((t >= 8.0) & (t <= 12.0)) else float("nan"),
-        "N_min": float(arrays["support_forces"].min()),
-        "tau_peak": float(np.abs(arrays["tau"]).max()),
-        "residual": float(np.abs(arrays["constraint_residual"]).max()),
-    }
+MOBILE_SCENARIOS = ["mm_open_loop", "mm_egpm_fuzzy_nn", "mm_dls_gpm", "mm_egpm_fuzzy_nn_learning",
+                    "mm_dls_gpm_tuned", "mm_egpm_fuzzy_nn_model_error", "mm_dls_gpm_model_error"]
+MOBILE_LABELS = {
+    "mm_egpm_fuzzy_nn": "EGPM + fuzzy planner + RANNC, the paper's law and gains",
+    "mm_dls_gpm": "DLS-GPM baseline, the paper's law and gains",
+    "mm_egpm_fuzzy_nn_learning": "EGPM + fuzzy planner + RANNC, well posed (ours)",
+    "mm_dls_gpm_tuned": "DLS-GPM baseline with our null-space term, exact model",
+    "mm_egpm_fuzzy_nn_model_error": "as `mm_egpm_fuzzy_nn_learning`, plant with model error",
+    "mm_dls_gpm_model_error": "as `mm_dls_gpm_tuned`, plant with model error (nominal model)",
+}
+# The paper's comparison, (RANNC, DLS) pairs, and what the DLS controller knows.
+COMPARISONS = [("mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned", "exact model"),
+               ("mm_egpm_fuzzy_nn_model_error", "mm_dls_gpm_model_error", "model error")]
+WHEELS = ("left", "right", "castor")
 
 
 def _num(value, fmt):
-    return "—" if value is None else format(value, fmt)
+    return "—" if value is None or value != value else format(value, fmt)
+
+
+def _mobile_row(name, meta):
+    k = meta["metrics"]
+    events = "; ".join(ev["message"] for ev in meta["events"]) or "none"
+    wheel = WHEELS[k["min_support_force_wheel"]] if "min_support_force_wheel" in k else ""
+    return (f"| {name} | {'yes' if meta['completed'] else 'no'} | {meta['simulated_time']:.2f} | "
+            f"{_num(k.get('rms_position_error'), '.3g')} / "
+            f"{_num(k.get('rms_position_error_late'), '.3g')} / "
+            f"{_num(k.get('peak_position_error'), '.3g')} | "
+            f"{_num(k.get('min_support_force'), '.1f')} ({wheel}, "
+            f"{_num(k.get('min_support_force_time'), '.3f')} s) | "
+            f"{_num(k.get('min_w2'), '.0f')} | {_num(k.get('mean_w2_8_12'), '.0f')} | "
+            f"{_num(k.get('peak_torque'), '.1f')} | {_num(k.get('torque_chatter'), '.3g')} | "
+            f"{_num(k.get('support_force_chatter'), '.3g')} | "
+            f"{_num(k.get('min_loop_margin'), '.2f')} | {meta['real_time_factor']:.1f} | "
+            f"{events} |")
+
+
+def comparison_sentences(rannc, dls, condition):
+    """The paper's two claims checked on one (RANNC, DLS) pair of metrics:
+    tracking over the run and its last half, and w2 over 8–12 s."""
+    r, d = rannc["metrics"], dls["metrics"]
+    if not (rannc["completed"] and dls["completed"]):
+        stopped = [f"{m['scenario_id']} stops at {m['simulated_time']:.2f} s "
+                   f"({'; '.join(e['message'] for e in m['events'])})"
+                   for m in (rannc, dls) if not m["completed"]]
+        return [f"With {condition}, no comparison over the whole run: {' and '.join(stopped)}."]
+    track = "RANNC" if r["rms_position_error"] < d["rms_position_error"] else "DLS"
+    late = "RANNC" if r["rms_position_error_late"] < d["rms_position_error_late"] else "DLS"
+    agrees = "as the paper says" if track == "RANNC" else "against the paper's reading"
+    tip = "DLS" if d["mean_w2_8_12"] > r["mean_w2_8_12"] else "RANNC"
+    tip_agrees = "as the paper says" if tip == "DLS" else "against the paper's reading"
+    lines = [
+        f"With {condition}, {track} tracks better over the whole run ({agrees}): RMS error "
+        f"{r['rms_position_error']:.3g} m for RANNC against {d['rms_position_error']:.3g} m for "
+        f"DLS; over the last half {late} is better ({r['rms_position_error_late']:.3g} against "
+        f"{d['rms_position_error_late']:.3g} m).",
+        f"With {condition}, {tip} keeps the platform more evenly loaded between 8 and 12 s "
+        f"({tip_agrees}): mean w2 {r['mean_w2_8_12']:.0f} N² for RANNC against "
+        f"{d['mean_w2_8_12']:.0f} N² for DLS; lowest support force {r['min_support_force']:.1f} "
+        f"against {d['min_support_force']:.1f} N.",
+    ]
+    if condition == "exact model":
+        lines.append("This comparison is not fair to RANNC: the DLS controller computes its "
+                     "torque from the plant's own model (computed torque with perfect knowledge), "
+                     "while RANNC knows no model and learns from zero; the paper does not say "
+                     "what its baseline knew.")
+    return lines
 
 
 def _mobile_section(results):
-    m = {name: _mobile_metrics(*results[name]) for name in results}
     lines = [f"## {MOBILE_PAPER}", "",
-             f"Tracking statistics from t = {TRANSIENT:g} s (or the last sample) to the end "
-             "of the run.", "",
-             "| scenario | completed | simulated (s) | RMS / peak position error (m) | min w1 "
-             "| min w2 (N²) | min support force (N) | peak torque (N m) | max \|A ξ̇\| (m/s) "
-             "| real-time factor | events |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name, k in m.items():
-        lines.append(
-            f"| {name} | {'yes' if k['completed'] else 'no'} | {k['t_end']:.2f} | "
-            f"{_num(k['rms'], '.3g')} / {_num(k['peak'], '.3g')} | {_num(k['w1_min'], '.4f')} | "
-            f"{k['w2_min']:.0f} | {k['N_min']:.1f} | {k['tau_peak']:.1f} | "
-            f"{k['residual']:.1e} | {k['rtf']:.1f} | {k['events']} |")
+             "Every number below comes from every control step (1 kHz), not from the 10 ms "
+             "samples of the figures: `meta.metrics` of each results file. Position errors are "
+             "|x − x_d| of the end effector from the plant (the open-loop run: arm joint "
+             "error, rad); last half: t ≥ t_end / 2; chatter: RMS over steps of the change "
+             "|τ_k − τ_{k−1}| (N m) or |N_k − N_{k−1}| (N); loop margin: below 1 the "
+             "discrete RANNC loop is unstable in some direction of x_E (meta.warnings names "
+             "the rows).", "",
+             "| scenario | completed | simulated (s) | RMS / RMS last half / peak position "
+             "error (m) | min support force (N) | min w2 (N²) | mean w2 8–12 s (N²) "
+             "| peak torque (N m) | torque chatter (N m) | support-force chatter (N) "
+             "| min loop margin | real-time factor | events |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, (_, meta) in results.items():
+        lines.append(_mobile_row(name, meta))
     lines.append("")
     claims = []
-    o = m.get("mm_open_loop")
+    o = results.get("mm_open_loop")
     if o:
+        arrays, meta = o
         claims.append(
             f"**Plant** (`mm_open_loop`, not a paper figure): the wheel constraints hold to "
-            f"{o['residual']:.1e} m/s and the lowest support force is {o['N_min']:.1f} N.")
-    labels = {"mm_egpm_fuzzy_nn": "EGPM + fuzzy planner + RANNC, paper gains",
-              "mm_dls_gpm": "DLS-GPM baseline, paper gains",
-              "mm_egpm_fuzzy_nn_tuned": "EGPM + fuzzy planner + RANNC, tuned (ours)",
-              "mm_dls_gpm_tuned": "DLS-GPM baseline with our null-space term, tuned (ours)"}
-    for key, label in labels.items():
-        k = m.get(key)
-        if k is None:
+            f"{np.abs(arrays['constraint_residual']).max():.1e} m/s and the lowest support force "
+            f"at any control step is {meta['metrics']['min_support_force']:.1f} N.")
+    for key, label in MOBILE_LABELS.items():
+        if key not in results:
             continue
-        if k["completed"]:
-            claims.append(f"**Fig. 4** (`{key}`, {label}): the 20 s run tracks with RMS "
-                          f"error {k['rms']:.3g} m (peak {k['peak']:.3g} m; the paper's figure "
-                          f"stays within about ±0.3 m after the first seconds); lowest support "
-                          f"force {k['N_min']:.1f} N, lowest w2 in 8–12 s {k['w2_window']:.0f} N².")
+        meta = results[key][1]
+        k = meta["metrics"]
+        if meta["completed"]:
+            claims.append(
+                f"**Fig. 4** (`{key}`, {label}): the 20 s run tracks with RMS error "
+                f"{k['rms_position_error']:.3g} m ({k['rms_position_error_late']:.3g} m over the "
+                f"last half, peak {k['peak_position_error']:.3g} m at "
+                f"{k['peak_position_error_time']:.2f} s); lowest support force "
+                f"{k['min_support_force']:.1f} N, torque chatter {k['torque_chatter']:.3g} N m.")
         else:
+            events = "; ".join(e["message"] for e in meta["events"])
             claims.append(f"**Fig. 4** (`{key}`, {label}) does not complete: the run stops "
-                          f"at {k['t_end']:.2f} s ({k['events']}).")
-    r, d = m.get("mm_egpm_fuzzy_nn_tuned"), m.get("mm_dls_gpm_tuned")
-    if r and d and r["completed"] and d["completed"]:
-        better = "EGPM + RANNC" if r["rms"] < d["rms"] else "the DLS baseline"
-        safer = "the DLS baseline" if d["w2_window"] > r["w2_window"] else "EGPM + RANNC"
-        claims.append(f"**Figs. 4, 5** (tuned runs): the paper finds that the proposed scheme "
-                      f"tracks better overall and that the baseline does better on tip-over "
-                      f"between 8 and 12 s. Here {better} tracks better (RMS {r['rms']:.3g} m "
-                      f"for RANNC against {d['rms']:.3g} m for DLS), and {safer} has the larger "
-                      f"(safer) w2 in 8–12 s ({r['w2_window']:.0f} against "
-                      f"{d['w2_window']:.0f} N²).")
+                          f"at {meta['simulated_time']:.2f} s ({events}).")
+        for w in meta.get("warnings", []):
+            claims.append(f"`{key}` warning: {w['message']}.")
+    verdict = []
+    for rannc, dls, condition in COMPARISONS:
+        if rannc in results and dls in results:
+            verdict += comparison_sentences(dict(results[rannc][1], scenario_id=rannc),
+                                            dict(results[dls][1], scenario_id=dls), condition)
     lines += [f"- {c}" for c in claims] + [""]
+    if verdict:
+        lines += ["### The paper's two claims, from the numbers", "",
+                  "The paper finds that the proposed scheme tracks better overall and that the "
+                  "baseline does better on tip-over between 8 and 12 s (it spends both redundant "
+                  "directions on it).", ""]
+        lines += [f"- {c}" for c in verdict] + [""]
     return lines
 
 
@@ -183,7 +229,7 @@ def reproduce(out_dir="out", plots=True):
     """Runs every paper scenario, writes results, figures and out/report.md."""
     out_dir = Path(out_dir)
     # Warm-up: load the compiled kernels so that real-time factors are steady-state.
-    for name in [PLANAR_SCENARIOS[0]] + [n for n in ("mm_open_loop", "mm_egpm_fuzzy_nn_tuned",
+    for name in [PLANAR_SCENARIOS[0]] + [n for n in ("mm_open_loop", "mm_egpm_fuzzy_nn_learning",
                                                      "mm_dls_gpm_tuned") if n in scenario_ids()]:
         run_scenario(name, out_dir / "warm_up", duration=0.01, plots=False, quiet=True)
     results, figures, summaries = {}, {}, []

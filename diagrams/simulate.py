@@ -12,6 +12,8 @@ from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
+from diagrams.metrics import control_step_metrics
+
 # Simulated time between progress updates (s).
 _CHUNK = 0.25
 # Wall time after which progress is shown on a terminal (s).
@@ -128,6 +130,11 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     sim_time = root.get_time()
 
     arrays = gather_logs(built, root)
+    checks = getattr(built, "checks", ())
+    metrics = step_metrics(built, root)
+    for check in checks:
+        if hasattr(check, "metrics"):
+            metrics.update(check.metrics())
     numeric = {k: v for k, v in built.info.items() if _is_numeric(v)}
     arrays.update({k: np.asarray(v, dtype=float) for k, v in numeric.items()})
     meta = {
@@ -139,10 +146,25 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
         "simulated_time": sim_time,
         "real_time_factor": sim_time / wall if wall > 0 else float("inf"),
         "events": events,
+        "warnings": [w for check in checks for w in getattr(check, "warnings", ())],
         "completed": not events and sim_time >= scenario.duration - 1e-9,
+        "metrics": metrics,
         "info": {k: v for k, v in built.info.items() if k not in numeric},
     }
     return arrays, meta
+
+
+def step_metrics(built, root_context):
+    """diagrams.metrics.control_step_metrics of the built diagram's
+    control-step loggers (built.step_loggers); {} without them."""
+    loggers = getattr(built, "step_loggers", None)
+    if not loggers:
+        return {}
+    logs = {name: logger.FindLog(root_context) for name, logger in loggers.items()}
+    T = min(log.num_samples() for log in logs.values())
+    t = next(iter(logs.values())).sample_times()[:T]
+    steps = {name: log.data()[:, :T].T for name, log in logs.items()}
+    return control_step_metrics(t, steps, built.info.get("objective_names", ()))
 
 
 def gather_logs(built, root_context):

@@ -38,6 +38,12 @@ Choices (ours; the paper does not say):
   dM̄/dt − 2V̄ is skew too. Tested against the Christoffel symbols from finite
   differences of M, against the model's V̄ q̇ (w = q̇) and against wᵀV̄w =
   ½ wᵀ (dM̄/dt) w.
+- **J̇ q̇, not the printed J̇ q̇_dls.** Eq. 32 prints J̇ q̇_dls inside the
+  bracket; we use J̇ q̇, the term that ẍ = J q̈ + J̇ q̇ actually has, so that
+  with the exact model and λ = 0 the closed loop is the law below, whose only
+  residual is the printed V̄ q̇_dls term (with J̇ q̇_dls it would carry a
+  second one, J̇ (q̇ − q̇_dls)).
+  `test_closed_loop_error_dynamics_at_the_samples` checks that law.
 - **∂w2/∂q** is the gradient of w2 = −(1/3) Σ (N_i − N̄)² at the quasi-static
   support forces (centre of mass only; systems.support_forces), with respect
   to q (wheel components zero).

@@ -53,7 +53,7 @@ def test_dls_baseline_is_one_yaml_field_away(tmp_path):
     assert np.abs(arrays["constraint_residual"]).max() < 1e-6
 
 
-@pytest.mark.parametrize("name", ["mm_egpm_fuzzy_nn_tuned", "mm_dls_gpm_tuned"])
+@pytest.mark.parametrize("name", ["mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned"])
 def test_one_rk2_step_per_control_period_is_as_accurate_as_tight_rk3(name):
     # The scenarios integrate with one explicit RK2 step per control period
     # (their YAML); the same run with RK3 at accuracy 1e-8 agrees to ~1e-8 m.
@@ -77,3 +77,33 @@ def test_one_rk2_step_per_control_period_is_as_accurate_as_tight_rk3(name):
     assert np.abs(rk2["task_error"] - rk3["task_error"]).max() < 1e-6  # m
     assert np.abs(rk2["support_forces"] - rk3["support_forces"]).max() < 1e-2  # N
     assert np.abs(rk2["constraint_residual"]).max() < 1e-6  # m/s
+
+
+def test_printed_sign_term_is_reported_as_a_relay_without_discrete_margin(egpm_run):
+    _, _, meta, _, _ = egpm_run
+    (warning,) = [w for w in meta["warnings"] if w["type"] == "discrete_loop_margin"]
+    assert warning["time"] == 0.0 and warning["rows"] == [0, 1, 2, 3, 4]
+    assert meta["metrics"]["min_loop_margin"] == 0.0
+
+
+def test_learning_scenario_keeps_its_discrete_margin_and_every_wheel_down(tmp_path):
+    _, arrays, meta, _, _ = run_scenario("mm_egpm_fuzzy_nn_learning", tmp_path, duration=0.5,
+                                         plots=False, quiet=True)
+    m = meta["metrics"]
+    assert meta["completed"] and not meta["warnings"]
+    assert m["control_steps"] == 501 and m["min_loop_margin"] > 1.0
+    # Every control step, not the 10 ms samples: the minimum is at most theirs.
+    assert 0.0 < m["min_support_force"] <= arrays["support_forces"].min() + 1e-9
+    assert m["peak_torque"] >= np.abs(arrays["tau"]).max() - 1e-9
+
+
+def test_model_error_reaches_the_plant_only(tmp_path):
+    # 1 kg payload and arm links 20 % heavier (4 + 3 + 2 kg): the plant weighs
+    # (1 + 1.8) g more; the DLS controller keeps the nominal model.
+    from systems.mobile_manipulator import REFERENCE_ROBOT
+
+    _, arrays, meta, _, _ = run_scenario("mm_dls_gpm_model_error", tmp_path, duration=0.05,
+                                         plots=False, quiet=True)
+    g = REFERENCE_ROBOT.gravity
+    assert arrays["total_weight"][0] == pytest.approx((REFERENCE_ROBOT.total_mass + 2.8) * g)
+    assert sum(arrays["static_support_forces"]) == pytest.approx(arrays["total_weight"][0])

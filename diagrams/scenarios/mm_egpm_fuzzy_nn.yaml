@@ -12,6 +12,10 @@ objectives:
     params: {}
 null_space_continuity: procrustes
 planner_weights: [0.5, 0.5]
+# The printed forms (the defaults, spelled out): Eq. 18 per joint, ẍ_sd the raw
+# backward difference, raw network inputs, sgn(r).
+planner_distribution: per_joint
+xddot_sd_filter_time_constant: 0.0
 rannc:
   num_hidden: 200
   Lambda: [2.0, 2.0, 2.0, 2.0, 2.0]
@@ -21,6 +25,8 @@ rannc:
   gamma: 0.01
   weight_scale: 0.05
   seed: 0
+  inputs: paper
+  boundary_layer: 0.0
 # Integration (ours; the paper does not say): one explicit RK2 step per control
 # period. The controller holds τ over the period, so the motion within it is
 # smooth; against RK3 at accuracy 1e-8 the task error differs by ~1e-8 m
