@@ -66,11 +66,10 @@ def rannc_kernel_us(num_hidden, repeats=3000):
     five networks of num_hidden units on the 28 inputs."""
     n, nq = 5, 8
     rng = np.random.default_rng(0)
-    inputs = NetworkInputs.paper(nq, n)
+    inputs = NetworkInputs.paper(nq, np.arange(3, 8), n)
     weights = NetworkWeights.random(n, num_hidden, inputs.size, 0.05, 0).flat()
-    args = (weights, rng.normal(size=2 * nq), np.arange(3, 8),
-            (inputs.periodic, inputs.kept, inputs.speed_scale, inputs.position_scale,
-             inputs.velocity_scale, inputs.acceleration_scale), *rng.normal(size=(5, n)),
+    args = (weights, rng.normal(size=2 * nq), inputs.source, inputs.scale,
+            *rng.normal(size=(5, n)),
             rng.normal(size=n * n), np.vstack([np.ones((4, n)), np.eye(n)]),
             np.array([1e-3, 0.01, 0.05, 1.0]), *np.zeros((4, n)), np.empty((n, num_hidden)),
             np.empty(inputs.size))

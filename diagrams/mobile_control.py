@@ -232,7 +232,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
     builder.Connect(state, objectives.GetInputPort("plant_state"))
     builder.Connect(support.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
-    errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(model, REDUCED_SPEEDS))
+    errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
+        kinematics, plant.num_positions(), plant.num_velocities(), REDUCED_SPEEDS))
     builder.Connect(state, errors.GetInputPort("plant_state"))
     for name in ("x_d", "xdot_d"):
         builder.Connect(trajectory.GetOutputPort(name), errors.GetInputPort(name))
@@ -266,8 +267,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
                         resolver.GetInputPort("objective_gradients"))
         g = scenario.rannc
         inputs = None if g.inputs == "paper" else NetworkInputs.normalised(
-            [PHI], range(ARM.start, ARM.stop), params.speed_limits, g.velocity_scale,
-            g.acceleration_scale)
+            plant.num_positions(), REDUCED_SPEEDS, [PHI], range(ARM.start, ARM.stop),
+            params.speed_limits, g.velocity_scale, g.acceleration_scale)
         controller = builder.AddNamedSystem("rannc", AdaptiveNeuralController(
             plant.num_positions(), REDUCED_SPEEDS, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
             g.gamma, g.weight_scale, g.seed, h, boundary_layer=g.boundary_layer,

@@ -99,11 +99,13 @@ def _planar_section(results, undamped):
 MOBILE_PAPER = ("Multiple secondary tasks on a nonholonomic mobile manipulator "
                 "(seed 000, Liu & Li)")
 MOBILE_SCENARIOS = ["mm_open_loop", "mm_egpm_fuzzy_nn", "mm_dls_gpm", "mm_egpm_fuzzy_nn_learning",
-                    "mm_dls_gpm_tuned", "mm_egpm_fuzzy_nn_model_error", "mm_dls_gpm_model_error"]
+                    "mm_egpm_fuzzy_nn_frozen", "mm_dls_gpm_tuned", "mm_egpm_fuzzy_nn_model_error",
+                    "mm_dls_gpm_model_error"]
 MOBILE_LABELS = {
     "mm_egpm_fuzzy_nn": "EGPM + fuzzy planner + RANNC, the paper's law and gains",
     "mm_dls_gpm": "DLS-GPM baseline, the paper's law and gains",
     "mm_egpm_fuzzy_nn_learning": "EGPM + fuzzy planner + RANNC, well posed (ours)",
+    "mm_egpm_fuzzy_nn_frozen": "as `mm_egpm_fuzzy_nn_learning`, networks frozen (ablation)",
     "mm_dls_gpm_tuned": "DLS-GPM baseline with our null-space term, exact model",
     "mm_egpm_fuzzy_nn_model_error": "as `mm_egpm_fuzzy_nn_learning`, plant with model error",
     "mm_dls_gpm_model_error": "as `mm_dls_gpm_tuned`, plant with model error (nominal model)",
@@ -140,10 +142,19 @@ def comparison_sentences(rannc, dls, condition):
     tracking over the run and its last half, and w2 over 8–12 s."""
     r, d = rannc["metrics"], dls["metrics"]
     if not (rannc["completed"] and dls["completed"]):
-        stopped = [f"{m['scenario_id']} stops at {m['simulated_time']:.2f} s "
-                   f"({'; '.join(e['message'] for e in m['events'])})"
-                   for m in (rannc, dls) if not m["completed"]]
-        return [f"With {condition}, no comparison over the whole run: {' and '.join(stopped)}."]
+        lines = []
+        for name, m in (("RANNC", rannc), ("DLS", dls)):
+            k = m["metrics"]
+            if m["completed"]:
+                lines.append(f"{name} completes the 20 s run (RMS error "
+                             f"{k['rms_position_error']:.3g} m, {k['rms_position_error_late']:.3g} m "
+                             f"over the last half; lowest support force "
+                             f"{k['min_support_force']:.1f} N)")
+            else:
+                lines.append(f"{name} stops at {m['simulated_time']:.2f} s "
+                             f"({'; '.join(e['message'] for e in m['events'])}; RMS error "
+                             f"{k['rms_position_error']:.3g} m until then)")
+        return [f"With {condition}: " + "; ".join(lines) + "."]
     track = "RANNC" if r["rms_position_error"] < d["rms_position_error"] else "DLS"
     late = "RANNC" if r["rms_position_error_late"] < d["rms_position_error_late"] else "DLS"
     agrees = "as the paper says" if track == "RANNC" else "against the paper's reading"
@@ -162,7 +173,7 @@ def comparison_sentences(rannc, dls, condition):
     if condition == "exact model":
         lines.append("This comparison is not fair to RANNC: the DLS controller computes its "
                      "torque from the plant's own model (computed torque with perfect knowledge), "
-                     "while RANNC knows no model and learns from zero; the paper does not say "
+                     "while RANNC knows no model (its networks start untrained); the paper does not say "
                      "what its baseline knew.")
     return lines
 
@@ -211,6 +222,17 @@ def _mobile_section(results):
         for w in meta.get("warnings", []):
             claims.append(f"`{key}` warning: {w['message']}.")
     verdict = []
+    learning, frozen = results.get("mm_egpm_fuzzy_nn_learning"), results.get(
+        "mm_egpm_fuzzy_nn_frozen")
+    if learning and frozen and learning[1]["completed"] and frozen[1]["completed"]:
+        a, b = learning[1]["metrics"], frozen[1]["metrics"]
+        change = a["rms_position_error_late"] / b["rms_position_error_late"] - 1.0
+        verdict.append(
+            f"What the networks add: with adaptation the last-half RMS error is "
+            f"{a['rms_position_error_late']:.3g} m, with the networks frozen "
+            f"{b['rms_position_error_late']:.3g} m (learning changes it by {100 * change:+.1f} %): "
+            + ("the tracking comes from the robust PID terms, not from the networks."
+               if abs(change) < 0.2 else "the networks carry a real part of the tracking."))
     for rannc, dls, condition in COMPARISONS:
         if rannc in results and dls in results:
             verdict += comparison_sentences(dict(results[rannc][1], scenario_id=rannc),

@@ -70,78 +70,80 @@ def adapt_weights(weights, hidden, x, r, gamma, h):
            np.asarray(x, dtype=float), h * gamma * np.asarray(r, dtype=float))
 
 
+IDENTITY, COSINE, SINE = 0, 1, 2  # what a network input applies to its source
+
+
 @dataclass(frozen=True)
 class NetworkInputs:
     """Which signals the networks see, and how they are scaled:
-
-        x_in = [cos ζ_p, sin ζ_p (p ∈ periodic), ζ_i (i ∈ kept), s_q ∘ q̇,
-                s_x ∘ x_Ed, s_v ∘ ẋ_Ed, s_a ∘ ẍ_Ed]
-
-    (x_Ed left out when s_x is empty). `paper` is the printed x_in = [ζ, q̇,
-    x_Ed, ẋ_Ed, ẍ_Ed]; `normalised` is ours (see its docstring).
+    x_in[k] = scale[k] · f_k(v[source[k]]), f_k the identity, cos or sin, from
+    v = [ζ, ζ̇, x_Ed, ẋ_Ed, ẍ_Ed] (the plant state, then the desired extended
+    task). `paper` is the printed x_in = [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed]; `normalised`
+    is ours (see its docstring).
     """
 
-    periodic: np.ndarray  # indices of ζ fed as (cos, sin)
-    kept: np.ndarray  # indices of ζ fed as they are
-    speed_scale: np.ndarray  # s_q (n,)
-    position_scale: np.ndarray  # s_x (n,) or (0,)
-    velocity_scale: np.ndarray  # s_v (n,)
-    acceleration_scale: np.ndarray  # s_a (n,)
+    source: np.ndarray  # (N_in, 2) int: index into v, and IDENTITY / COSINE / SINE
+    scale: np.ndarray  # (N_in,)
 
     @property
     def size(self):
-        return (2 * len(self.periodic) + len(self.kept) + len(self.speed_scale)
-                + len(self.position_scale) + len(self.velocity_scale)
-                + len(self.acceleration_scale))
+        return len(self.scale)
 
     @staticmethod
-    def paper(num_positions, n):
-        """x_in = [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed], unscaled (paper, Sec. III)."""
-        ones = np.ones(n)
-        return NetworkInputs(np.zeros(0, np.int64), np.arange(num_positions, dtype=np.int64),
-                             ones, ones, ones, ones)
+    def _layout(rows):
+        """From (index into v, function, scale) triples."""
+        rows = list(rows)
+        return NetworkInputs(np.array([r[:2] for r in rows], dtype=np.int64).reshape(-1, 2),
+                             np.array([r[2] for r in rows], dtype=float))
 
     @staticmethod
-    def normalised(periodic, kept, speed_limits, velocity_scale, acceleration_scale):
+    def paper(num_positions, speeds, n):
+        """x_in = [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed], unscaled (paper, Sec. III); q̇ = ζ̇[speeds]."""
+        nq = num_positions
+        return NetworkInputs._layout(
+            [(i, IDENTITY, 1.0) for i in range(nq)]
+            + [(nq + s, IDENTITY, 1.0) for s in speeds]
+            + [(2 * nq + k, IDENTITY, 1.0) for k in range(3 * n)])
+
+    @staticmethod
+    def normalised(num_positions, speeds, periodic, kept, speed_limits, velocity_scale,
+                   acceleration_scale):
         """Ours: angles that grow without bound (the heading) as (cos, sin),
         the positions and wheel angles left out (the dynamics do not depend on
         them), bounded joint angles as they are (rad), q̇ divided by the speed
         limits, x_Ed left out (unbounded; its error is the PID's job), ẋ_Ed and
         ẍ_Ed divided by velocity_scale (m/s or rad/s) and acceleration_scale
         (m/s² or rad/s²): every input of order one."""
-        n = len(speed_limits)
-        return NetworkInputs(np.asarray(periodic, np.int64), np.asarray(kept, np.int64),
-                             1.0 / np.asarray(speed_limits, float), np.zeros(0),
-                             np.full(n, 1.0 / velocity_scale),
-                             np.full(n, 1.0 / acceleration_scale))
+        nq, n = num_positions, len(speeds)
+        return NetworkInputs._layout(
+            [(p, f, 1.0) for p in periodic for f in (COSINE, SINE)]
+            + [(i, IDENTITY, 1.0) for i in kept]
+            + [(nq + s, IDENTITY, 1.0 / limit) for s, limit in zip(speeds, speed_limits)]
+            + [(2 * nq + n + k, IDENTITY, 1.0 / velocity_scale) for k in range(n)]
+            + [(2 * nq + 2 * n + k, IDENTITY, 1.0 / acceleration_scale) for k in range(n)])
 
 
 @njit(cache=True)
-def fill_network_inputs(state, speeds, periodic, kept, s_q, s_x, s_v, s_a, x_Ed, xd_Ed,
-                        xdd_Ed, x_in):
-    """x_in ← the `NetworkInputs` layout, from the plant state [ζ; ζ̇] and
-    the desired extended task."""
-    nq = state.shape[0] // 2
-    k = 0
-    for p in periodic:
-        x_in[k] = np.cos(state[p])
-        x_in[k + 1] = np.sin(state[p])
-        k += 2
-    for i in kept:
-        x_in[k] = state[i]
-        k += 1
-    for a in range(speeds.shape[0]):
-        x_in[k] = s_q[a] * state[nq + speeds[a]]
-        k += 1
-    for a in range(s_x.shape[0]):
-        x_in[k] = s_x[a] * x_Ed[a]
-        k += 1
-    for a in range(s_v.shape[0]):
-        x_in[k] = s_v[a] * xd_Ed[a]
-        k += 1
-    for a in range(s_a.shape[0]):
-        x_in[k] = s_a[a] * xdd_Ed[a]
-        k += 1
+def fill_network_inputs(state, x_Ed, xd_Ed, xdd_Ed, source, scale, x_in):
+    """x_in ← the `NetworkInputs` layout (source, scale), from the plant
+    state [ζ; ζ̇] and the desired extended task."""
+    m, n = state.shape[0], x_Ed.shape[0]
+    for k in range(scale.shape[0]):
+        i = source[k, 0]
+        if i < m:
+            v = state[i]
+        elif i < m + n:
+            v = x_Ed[i - m]
+        elif i < m + 2 * n:
+            v = xd_Ed[i - m - n]
+        else:
+            v = xdd_Ed[i - m - 2 * n]
+        f = source[k, 1]
+        if f == COSINE:
+            v = np.cos(v)
+        elif f == SINE:
+            v = np.sin(v)
+        x_in[k] = scale[k] * v
 
 
 def effective_gains(K_P, K_robust, boundary_layer):
@@ -237,16 +239,15 @@ def _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
 
 
 @njit(cache=True)
-def rannc_step(weights, state, speeds, inputs, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J_E, gains,
-               params, integral, tau, h_nn, r, hidden, x_in):
+def rannc_step(weights, state, input_source, input_scale, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J_E,
+               gains, params, integral, tau, h_nn, r, hidden, x_in):
     """One control step of RANNC (Eqs. 21–28), everything in place.
 
     Args:
         weights: the K networks' weights, flat as `NetworkWeights.flat` (updated
             by Eq. 28 when params[3] ≠ 0).
-        state: plant state [ζ; ζ̇] (2 nζ); speeds: indices of q̇ in ζ̇ (n).
-        inputs: the fields of `NetworkInputs` as a tuple (periodic, kept, s_q,
-            s_x, s_v, s_a).
+        state: plant state [ζ; ζ̇] (2 nζ).
+        input_source, input_scale: the networks' `NetworkInputs`.
         x_E, xd_E, x_Ed, xd_Ed, xdd_Ed: extended task and its desired values (n
             each); J_E (n n, row-major).
         gains: rows Λ, K_P, K_I, K, and (S̄ᵀB)⁻¹ below them ((4 + n), n).
@@ -257,9 +258,7 @@ def rannc_step(weights, state, speeds, inputs, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J
     n = r.shape[0]
     H = hidden.shape[1]
     I = x_in.shape[0]
-    periodic, kept, s_q, s_x, s_v, s_a = inputs
-    fill_network_inputs(state, speeds, periodic, kept, s_q, s_x, s_v, s_a, x_Ed, xd_Ed, xdd_Ed,
-                        x_in)
+    fill_network_inputs(state, x_Ed, xd_Ed, xdd_Ed, input_source, input_scale, x_in)
     for a in range(n):
         # r = ẋ_E − ẋ_r, ẋ_r = ẋ_Ed − Λ (x_E − x_Ed)
         r[a] = xd_E[a] - (xd_Ed[a] - gains[0, a] * (x_E[a] - x_Ed[a]))
@@ -329,9 +328,9 @@ class AdaptiveNeuralController(LeafSystem):
         if self._speeds.shape != (n,):
             raise ValueError(f"RANNC: {len(self._speeds)} reduced speeds for {n} gains; "
                              f"the extended task needs one per reduced speed")
-        inputs = NetworkInputs.paper(num_positions, n) if inputs is None else inputs
-        self._inputs = (inputs.periodic, inputs.kept, inputs.speed_scale, inputs.position_scale,
-                        inputs.velocity_scale, inputs.acceleration_scale)
+        if inputs is None:
+            inputs = NetworkInputs.paper(num_positions, self._speeds, n)
+        self._inputs = inputs
         num_inputs = inputs.size
         self._x_in = np.empty(num_inputs)  # scratch
         # Rows Λ, K_P, K_I, K and (S̄ᵀB)⁻¹ (identity by default: the reference robot).
@@ -374,7 +373,7 @@ class AdaptiveNeuralController(LeafSystem):
         # discrete_state starts as a copy of the current state: the kernel
         # updates it in place (views), without copying 30 000 weights again.
         rannc_step(discrete_state.get_mutable_value(self._weights_index),
-                   self._state_port.Eval(context), self._speeds, self._inputs,
+                   self._state_port.Eval(context), self._inputs.source, self._inputs.scale,
                    *(p.Eval(context) for p in self._task_ports), self._J_E_port.Eval(context),
                    self._gains, params,
                    discrete_state.get_mutable_value(self._integral_index),

@@ -2,7 +2,9 @@
 
     e_x = x − x_d,   ė_x = ẋ − ẋ_d = J(ζ) q̇ − ẋ_d
 
-with x and J from the robot's own plant context (a MobileManipulatorModel).
+with x and J from the robot's kinematics (ζ → (x, J): the closed form, tested
+against the plant, costs about 1 µs; a MobileManipulatorModel's plant context
+about 10). The metrics read the position error at every control step.
 """
 
 import numpy as np
@@ -14,7 +16,8 @@ class TaskSpaceError(LeafSystem):
     """Position and velocity error of the end effector, and its position.
 
     Args:
-        model: a MobileManipulatorModel (own plant context).
+        kinematics: ζ → (x (3), J (3, n)), e.g. mobile_manipulator.ClosedFormKinematics.
+        num_positions, num_velocities: sizes of ζ and ζ̇ in the plant state.
         reduced_speed_indices: q̇ = v[indices] in the plant's velocity vector.
 
     .. pydrake_system::
@@ -32,13 +35,13 @@ class TaskSpaceError(LeafSystem):
     ``plant_state`` is [ζ; ζ̇]; errors are x − x_d (m) and ẋ − ẋ_d (m/s).
     """
 
-    def __init__(self, model, reduced_speed_indices):
+    def __init__(self, kinematics, num_positions, num_velocities, reduced_speed_indices):
         super().__init__()
-        self._model = model
-        self._nq = model.plant.num_positions()
+        self._kinematics = kinematics
+        self._nq = int(num_positions)
         self._speeds = self._nq + np.asarray(reduced_speed_indices, dtype=int)
-        self._state_port = self.DeclareVectorInputPort(
-            "plant_state", self._nq + model.plant.num_velocities())
+        self._state_port = self.DeclareVectorInputPort("plant_state",
+                                                       self._nq + int(num_velocities))
         self._xd_port = self.DeclareVectorInputPort("x_d", 3)
         self._xdd_port = self.DeclareVectorInputPort("xdot_d", 3)
         self._cache = self.DeclareCacheEntry(
@@ -49,9 +52,8 @@ class TaskSpaceError(LeafSystem):
 
     def _calc(self, context, abstract_value):
         state = self._state_port.Eval(context)
-        zeta = state[:self._nq]
-        x = self._model.end_effector_position(zeta)
-        xdot = self._model.reduced_jacobian(zeta) @ state[self._speeds]
+        x, J = self._kinematics(state[:self._nq])
+        xdot = J @ state[self._speeds]
         abstract_value.set_value((x - self._xd_port.Eval(context),
                                   xdot - self._xdd_port.Eval(context), x))
 

@@ -144,23 +144,21 @@ def test_a_control_step_is_the_papers_laws_in_order():
 
 def test_normalised_inputs_layout():
     """x_in = [cos φ, sin φ, q_a, q̇ / q̇_lim, ẋ_Ed / v, ẍ_Ed / a], written by hand."""
-    inputs = NetworkInputs.normalised([2], [5, 6, 7], [10.0, 10.0, 2.0, 2.0, 2.0], 0.5, 4.0)
+    speeds = np.arange(3, 8)
+    inputs = NetworkInputs.normalised(8, speeds, [2], [5, 6, 7], [10.0, 10.0, 2.0, 2.0, 2.0],
+                                      0.5, 4.0)
     state = rng.normal(size=16)
     x_Ed, xd_Ed, xdd_Ed = rng.normal(size=(3, 5))
     x_in = np.empty(inputs.size)
-    fill_network_inputs(state, np.arange(3, 8), inputs.periodic, inputs.kept, inputs.speed_scale,
-                        inputs.position_scale, inputs.velocity_scale, inputs.acceleration_scale,
-                        x_Ed, xd_Ed, xdd_Ed, x_in)
+    fill_network_inputs(state, x_Ed, xd_Ed, xdd_Ed, inputs.source, inputs.scale, x_in)
     expected = np.concatenate([[np.cos(state[2]), np.sin(state[2])], state[5:8],
                                state[8:][3:8] / [10, 10, 2, 2, 2], xd_Ed / 0.5, xdd_Ed / 4.0])
     assert inputs.size == 20
     np.testing.assert_allclose(x_in, expected, rtol=1e-15)
     # The paper's layout is [ζ, q̇, x_Ed, ẋ_Ed, ẍ_Ed], bit for bit.
-    paper = NetworkInputs.paper(8, 5)
+    paper = NetworkInputs.paper(8, speeds, 5)
     x_in = np.empty(paper.size)
-    fill_network_inputs(state, np.arange(3, 8), paper.periodic, paper.kept, paper.speed_scale,
-                        paper.position_scale, paper.velocity_scale, paper.acceleration_scale,
-                        x_Ed, xd_Ed, xdd_Ed, x_in)
+    fill_network_inputs(state, x_Ed, xd_Ed, xdd_Ed, paper.source, paper.scale, x_in)
     np.testing.assert_array_equal(x_in, np.concatenate([state[:8], state[8:][3:8], x_Ed, xd_Ed,
                                                         xdd_Ed]))
 

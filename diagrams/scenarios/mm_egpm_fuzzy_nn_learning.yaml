@@ -13,10 +13,10 @@
 #     wheel angles reach 60 rad and saturate the tanh layer).
 #   rannc.boundary_layer 0.5 with K = 3 instead of sgn(r) with K = 10: the sign
 #     term is a relay, a 500 Hz limit cycle in a discrete loop.
-#   Separate gains for the task rows (x, y, z: K_P 300, Λ 10, K_I 200) and the null
+#   Separate gains for the task rows (x, y, z: K_P 200, Λ 12, K_I 300) and the null
 #     rows (s1, s2: the paper's K_P 25, Λ 2, K_I 10). The null rows are the light
 #     directions of J_E⁻ᵀ M̄ J_E⁻¹ (λ ≈ 0.03–0.2), the task rows are heavy (1–11), so
-#     the task rows take ten times the gain within the discrete-time limit
+#     the task rows take eight times the gain within the discrete-time limit
 #     2 λ_min/h at 1 kHz (the run's meta.metrics.min_loop_margin stays above 1).
 #   rannc.gamma 1 (paper 0.01, at which the weights move a few per cent in 20 s).
 # Kept from the paper: N_h 200, a_s1 = a_s2 = 0.5, the objectives.
@@ -37,9 +37,9 @@ self_motion_speed_scale: 0.1
 xddot_sd_filter_time_constant: 0.05
 rannc:
   num_hidden: 200
-  Lambda: [10.0, 10.0, 10.0, 2.0, 2.0]
-  K_P: [300.0, 300.0, 300.0, 25.0, 25.0]
-  K_I: [200.0, 200.0, 200.0, 10.0, 10.0]
+  Lambda: [12.0, 12.0, 12.0, 2.0, 2.0]
+  K_P: [200.0, 200.0, 200.0, 25.0, 25.0]
+  K_I: [300.0, 300.0, 300.0, 10.0, 10.0]
   K: [3.0, 3.0, 3.0, 3.0, 3.0]
   gamma: 1.0
   weight_scale: 0.05

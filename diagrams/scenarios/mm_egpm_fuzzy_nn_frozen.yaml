@@ -1,0 +1,40 @@
+# As mm_egpm_fuzzy_nn_learning (see its comments for every change from the paper),
+# with the networks frozen at their initial weights (Eq. 28 off): what the robust
+# PID terms do alone. The report compares the two runs to show what the learning adds.
+kind: mobile_control
+description: "as mm_egpm_fuzzy_nn_learning, networks frozen (ablation, ours)"
+duration: 20.0
+control_period: 0.001
+controller: rannc
+objectives:
+  - name: manipulability
+    params: {w1_safe: 0.1}
+  - name: tip_over
+    params: {}
+null_space_continuity: procrustes
+planner_weights: [0.5, 0.5]
+planner_distribution: gradient
+self_motion_speed_scale: 0.1
+xddot_sd_filter_time_constant: 0.05
+rannc:
+  num_hidden: 200
+  Lambda: [12.0, 12.0, 12.0, 2.0, 2.0]
+  K_P: [200.0, 200.0, 200.0, 25.0, 25.0]
+  K_I: [300.0, 300.0, 300.0, 10.0, 10.0]
+  K: [3.0, 3.0, 3.0, 3.0, 3.0]
+  gamma: 1.0
+  adapt: false
+  weight_scale: 0.05
+  seed: 0
+  boundary_layer: 0.5
+  inputs: normalised
+  velocity_scale: 1.0
+  acceleration_scale: 1.0
+# Integration (ours; the paper does not say): one explicit RK2 step per control
+# period. The controller holds τ over the period, so the motion within it is
+# smooth; against RK3 at accuracy 1e-8 the task error differs by ~1e-8 m
+# (tests/test_mobile_control.py), at 2 instead of 3 derivative evaluations.
+simulator_config:
+  integration_scheme: runge_kutta2
+  max_step_size: 0.001
+  use_error_control: false
