@@ -77,7 +77,7 @@ from pydrake.systems.framework import LeafSystem
 from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
                                         ClosedFormCentreOfMass, MobileManipulatorModel,
                                         fill_reduced_velocity_matrix, joint_damping)
-from systems.small_linalg import damped_right_pinv, gram_into
+from systems.small_linalg import damped_right_pinv, smallest_singular_value
 from systems.support_forces import QuasiStaticSupport, tip_over_objective_gradient
 
 TASK_DIM = 3
@@ -102,16 +102,6 @@ def damping_schedule(sigma_min, delta, lambda_max):
         return 0.0
     s = sigma_min / delta
     return (1.0 - s * s) * lambda_max * lambda_max
-
-
-@njit(cache=True)
-def smallest_singular_value(J):
-    """σ_min of J (m × n, m ≤ n) as √λ_min(J Jᵀ) (0 where round-off makes it < 0)."""
-    m = J.shape[0]
-    G = np.empty((m, m))
-    gram_into(J, G)
-    e = np.linalg.eigvalsh(G)[0]
-    return math.sqrt(e) if e > 0.0 else 0.0
 
 
 @njit(cache=True)

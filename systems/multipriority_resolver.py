@@ -244,3 +244,21 @@ def commanded_task_velocities(x, x_d, xd_d, xdd_d, gain, h, out):
         for i in range(x_d.shape[0]):
             out[b, i] = (xd_d[i] + sign * h * xdd_d[i]
                          + gain[i] * (x_d[i] + sign * h * xd_d[i] - x[b, i]))
+
+
+def task_singular_values(J, task_dims, projected=True):
+    """The smallest singular value of each task's Jacobian at one
+    configuration: of J_i N_{i−1}, the rows the recursive resolver inverts
+    (N_{i−1} the projector onto the null space of the tasks above), or of J_i
+    alone (projected=False, as Chiaverini's form inverts). J is (Σm, n)."""
+    n = J.shape[1]
+    N = np.eye(n)
+    sigma = []
+    start = 0
+    for m in task_dims:
+        Ji = J[start:start + m] @ N if projected else J[start:start + m]
+        sigma.append(float(np.linalg.svd(Ji, compute_uv=False)[-1]))
+        if projected:
+            N = N - np.linalg.pinv(Ji) @ Ji
+        start += m
+    return sigma

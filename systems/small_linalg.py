@@ -6,6 +6,8 @@ per simulated second. Results are written into caller-provided arrays so the
 hot paths allocate nothing.
 """
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -54,6 +56,23 @@ def gram_into(A, G):
                 s += A[i, p] * A[j, p]
             G[i, j] = s
             G[j, i] = s
+
+
+@njit(cache=True)
+def smallest_singular_value(J):
+    """σ_min of J (m × n, m ≤ n) as √λ_min(J Jᵀ) (0 where round-off makes it < 0);
+    λ_min in closed form for m ≤ 2, by LAPACK's eigvalsh otherwise."""
+    m = J.shape[0]
+    G = np.empty((m, m))
+    gram_into(J, G)
+    if m == 1:
+        e = G[0, 0]
+    elif m == 2:
+        h = 0.5 * (G[0, 0] - G[1, 1])
+        e = 0.5 * (G[0, 0] + G[1, 1]) - math.sqrt(h * h + G[0, 1] * G[0, 1])
+    else:
+        e = np.linalg.eigvalsh(G)[0]
+    return math.sqrt(e) if e > 0.0 else 0.0
 
 
 @njit(cache=True)
