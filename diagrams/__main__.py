@@ -5,6 +5,12 @@ results file, figures and a summary.
   python -m diagrams my_scenario.yaml --duration 2 --no-plots
   python -m diagrams planar_adaptive_damped --meshcat
   python -m diagrams reproduce --out out
+
+Exit codes: 0 completed; 1 the run stopped early (divergence, lift-off,
+singularity, an error in the simulator or a system), its results saved;
+2 bad input (scenario, flag or output folder), nothing run; 3 the results
+file could not be written; 130 (SIGINT) or 143 (SIGTERM) interrupted, the
+results saved.
 """
 
 import argparse
@@ -13,8 +19,15 @@ import sys
 from diagrams.scenario_io import ScenarioError, scenario_ids
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors as one line (exit code 2)."""
+
+    def error(self, message):
+        self.exit(2, f"error: {message}\n")
+
+
 def main(argv=None):
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="python -m diagrams", description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenario", help="a scenario id (" + ", ".join(scenario_ids())
@@ -27,8 +40,16 @@ def main(argv=None):
                         help="show the run live in Meshcat (at real time) and save a replay "
                              "HTML next to the results")
     args = parser.parse_args(argv)
+    try:
+        return _run(args)
+    except KeyboardInterrupt:  # outside a run (a run saves and returns 130 itself)
+        print("error: interrupted (SIGINT) outside a run; nothing saved", file=sys.stderr)
+        return 130
 
-    from diagrams.run import run_scenario, summary_lines  # after --help: Drake imports slowly
+
+def _run(args):
+    from diagrams.run import RunInterrupted, run_scenario, summary_lines  # Drake imports slowly
+    from diagrams.simulate import ResultsError, exit_code
 
     try:
         if args.scenario == "reproduce":
@@ -45,11 +66,17 @@ def main(argv=None):
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except ResultsError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 3
+    except RunInterrupted as e:
+        print(e, file=sys.stderr)
+        return exit_code(e.meta)
     print("\n".join(summary_lines(scenario_id, arrays, meta)))
     print(f"  results: {results}")
     if figures:
         print(f"  figures: {len(figures)} in {figures[0].parent}")
-    return 0 if meta["completed"] else 1
+    return exit_code(meta)
 
 
 if __name__ == "__main__":

@@ -11,8 +11,8 @@ from diagrams.mobile_control import (BuildMobileControlDiagram, MobileControlSce
                                      plot_mobile_control)
 from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_path
 from diagrams.plots import plot_planar
-from diagrams.scenario_io import load_scenario, with_duration
-from diagrams.simulate import save_results, simulate
+from diagrams.scenario_io import ScenarioError, load_scenario, with_duration
+from diagrams.simulate import ResultsError, check_results_path, save_results, simulate
 from diagrams.visualization import (ACTUAL_COLOR, draw_path, save_replay, shared_meshcat,
                                     write_diagram_picture)
 
@@ -25,6 +25,18 @@ class ScenarioKind:
     build: object  # (scenario, meshcat=None) → built diagram (see diagrams.simulate)
     plot: object  # (arrays, meta, out_dir, stem) → list of figure paths
     path: object = None  # arrays → the robot's path (T, 3), drawn in Meshcat at the end
+
+
+class RunInterrupted(Exception):
+    """A run stopped by SIGINT or SIGTERM; its results file is written.
+
+    Attributes: meta (the run's, with the `interrupted` event) and results (path).
+    """
+
+    def __init__(self, scenario_id, meta, results):
+        (event,) = meta["events"]
+        super().__init__(f"{scenario_id}: interrupted: {event['message']}; results: {results}")
+        self.meta, self.results = meta, results
 
 
 KINDS = {
@@ -44,13 +56,20 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
     simulator_config.target_realtime_rate, if set, wins).
 
     Returns (scenario id, arrays, meta, results path, figure paths).
+    Raises ScenarioError for a bad scenario or output folder (before anything
+    is built), ResultsError when the results file cannot be written after
+    the run, RunInterrupted after saving a run stopped by a signal.
     """
     scenario_id, scenario = load_scenario(name, {k: v.schema for k, v in KINDS.items()})
     if duration is not None:
         scenario = with_duration(scenario, duration)
     kind = KINDS[scenario.kind]
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    results_path = out_dir / f"{scenario_id}.npz"
+    try:
+        check_results_path(results_path)
+    except ResultsError as e:
+        raise ScenarioError(f"--out: {e}") from None
     viewer = None
     if meshcat:
         viewer = shared_meshcat()
@@ -59,9 +78,12 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
     built = kind.build(scenario, meshcat=viewer)
     write_diagram_picture(built.diagram, out_dir / f"{scenario_id}_diagram")
     arrays, meta = simulate(built, scenario, scenario_id, quiet=quiet)
-    results_path = out_dir / f"{scenario_id}.npz"
     save_results(results_path, arrays, meta)
-    figures = kind.plot(arrays, meta, out_dir, scenario_id) if plots else []
+    if any(event["type"] == "interrupted" for event in meta["events"]):
+        raise RunInterrupted(scenario_id, meta, results_path)
+    figures = []
+    if plots and len(arrays["t"]) > 1:  # a run stopped at its start has nothing to draw
+        figures = kind.plot(arrays, meta, out_dir, scenario_id)
     if viewer:
         if kind.path is not None:  # the logged path, over the live trail
             draw_path(viewer, "actual", kind.path(arrays), ACTUAL_COLOR)

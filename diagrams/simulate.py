@@ -1,16 +1,28 @@
 """Running a built diagram: integrator from the scenario, divergence monitor,
-progress on a terminal, and the logs gathered into results arrays."""
+progress on a terminal, and the logs gathered into results arrays.
+
+A run stops at the first event (divergence, lift-off, singularity, an error
+inside the simulator or a system, SIGINT or SIGTERM) and keeps what it
+recorded; the event is in `meta`.
+"""
 
 import json
+import os
 import platform
+import signal
 import sys
+import tempfile
+import threading
 import time
 from importlib.metadata import version
+from pathlib import Path
 
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
+
+from systems.small_linalg import smallest_singular_value
 
 # Simulated time between progress updates (s).
 _CHUNK = 0.25
@@ -36,8 +48,11 @@ class RunMonitor:
         self._names = speed_names
         self._checks = tuple(checks)
         self.event = None
+        self.interrupt = None  # set by a signal handler: an event dict
 
     def __call__(self, root_context):
+        if self.interrupt is not None:
+            return self._fail(root_context, self.interrupt)
         x = self._state.CopyToVector()
         v = x[self._nq:]
         if not v @ v <= self._max_speed_sq:  # else every |v_i| ≤ max; NaN fails
@@ -68,6 +83,67 @@ class RunMonitor:
         return EventStatus.Failed(self._plant, self.event["message"])
 
 
+def MakeSingularityCheck(plant, jacobian, threshold, task, period=0.0):
+    """A check for RunMonitor: the `singularity` event when the smallest
+    singular value of the main task's Jacobian falls below threshold.
+
+    Args:
+        plant: the MultibodyPlant in the diagram.
+        jacobian: q (the plant's positions) → the main task's Jacobian (m, k).
+        threshold: σ_min below which the task is singular.
+        task: the task's name, for the message.
+        period: evaluate at most once per `period` of simulated time (s); 0
+            checks after every step (about 15 µs a call inside a planar run).
+    """
+    nq = plant.num_positions()
+    next_time = [-np.inf]
+
+    def check(root_context):
+        t = root_context.get_time()
+        if t < next_time[0]:
+            return None
+        next_time[0] = t + period
+        # q from the (continuous) state: a third of GetPositions' cost.
+        state = plant.GetMyContextFromRoot(root_context).get_continuous_state_vector()
+        q = state.CopyToVector()[:nq]
+        sigma = smallest_singular_value(np.ascontiguousarray(jacobian(q), dtype=float))
+        if not sigma < threshold:  # NaN: the monitor reports a non-finite state
+            return None
+        return {"type": "singularity", "task": task, "sigma_min": sigma,
+                "message": f"main task ({task}) is singular: smallest singular value "
+                           f"{sigma:.5g} < singularity_threshold {threshold:g}"}
+
+    return check
+
+
+class _Interrupts:
+    """SIGINT and SIGTERM handlers for the duration of a run (main thread only):
+    a signal stops the run at the monitor's next call, as an `interrupted`
+    event with the signal's name."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self, monitor):
+        self._monitor = monitor
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for signum in self.SIGNALS:
+                self._previous[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+
+    def _handle(self, signum, frame):
+        if self._monitor.interrupt is None:
+            name = signal.Signals(signum).name
+            self._monitor.interrupt = {"type": "interrupted", "signal": name,
+                                       "message": f"stopped by {name}"}
+
+
 def versions():
     return {"python": platform.python_version(), "drake": version("drake"),
             "numpy": np.__version__}
@@ -90,7 +166,9 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     Returns:
         (arrays, meta): arrays keyed by the results-file names; meta a dict
         with the scenario YAML, versions, wall time, real-time factor and
-        events (divergence, lift-off: the run stops at the first).
+        events (divergence, lift-off, singularity, simulator_error,
+        exception, interrupted: the run stops at the first, at any time
+        including t = 0, and keeps what it recorded).
     """
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -101,27 +179,31 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     monitor = RunMonitor(built.plant, plant_context, scenario.max_joint_speed, speed_names,
                          getattr(built, "checks", ()))
     simulator.set_monitor(monitor)
-    simulator.Initialize()
 
     events = []
     show_progress = not quiet and sys.stderr.isatty()
     start = time.perf_counter()
     t = 0.0
-    while t < scenario.duration:
-        t = min(t + _CHUNK, scenario.duration)
+    with _Interrupts(monitor):
         try:
-            simulator.AdvanceTo(t)
-        except RuntimeError as e:
-            # The monitor's event, or Drake giving up (for example an integrator
-            # that cannot meet its accuracy on a state that blew up in one step).
-            events.append(monitor.event or {
-                "type": "simulator_error", "time": root.get_time(),
-                "message": f"at t = {root.get_time():.4f} s: {str(e).strip().splitlines()[0]}"})
-            break
-        wall = time.perf_counter() - start
-        if show_progress and wall > _PROGRESS_AFTER:
-            print(f"\r  {scenario_id}: t = {t:6.2f} / {scenario.duration:g} s, "
-                  f"real-time factor {t / wall:5.1f}", end="", file=sys.stderr, flush=True)
+            simulator.Initialize()  # the monitor's first call: an event at t = 0
+            start = time.perf_counter()  # the real-time factor leaves out Initialize
+            while t < scenario.duration:
+                t = min(t + _CHUNK, scenario.duration)
+                simulator.AdvanceTo(t)
+                wall = time.perf_counter() - start
+                if show_progress and wall > _PROGRESS_AFTER:
+                    print(f"\r  {scenario_id}: t = {t:6.2f} / {scenario.duration:g} s, "
+                          f"real-time factor {t / wall:5.1f}", end="", file=sys.stderr,
+                          flush=True)
+        except Exception as e:
+            # The monitor's event, Drake giving up (for example an integrator that
+            # cannot meet its accuracy on a state that blew up in one step), or an
+            # exception raised inside a system.
+            events.append(monitor.event or _error_event(e, root.get_time()))
+        if monitor.interrupt is not None and not events:  # a signal after the last step
+            monitor(root)
+            events.append(monitor.event)
     wall = time.perf_counter() - start
     if show_progress and wall > _PROGRESS_AFTER:
         print(file=sys.stderr)
@@ -145,6 +227,25 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     return arrays, meta
 
 
+def _error_event(error, t):
+    """The event of an exception from the simulator (RuntimeError) or a system."""
+    text = str(error).strip()
+    kind = "simulator_error" if type(error) is RuntimeError else "exception"
+    detail = text.splitlines()[0] if text else ""
+    if kind == "exception":
+        detail = f"{type(error).__name__}: {detail}" if detail else type(error).__name__
+    return {"type": kind, "time": t, "message": f"at t = {t:.4f} s: {detail}"}
+
+
+def exit_code(meta):
+    """The command line's exit code for a run: 0 completed, 128 + the signal's
+    number when interrupted (130 SIGINT, 143 SIGTERM), 1 for any other stop."""
+    for event in meta["events"]:
+        if event["type"] == "interrupted":
+            return 128 + signal.Signals[event["signal"]].value
+    return 0 if meta["completed"] else 1
+
+
 def gather_logs(built, root_context):
     """Results arrays from the loggers: t, and one (T, k) array per logger
     (reshaped to (T, *shape) for keys in built.log_shapes); a logger named
@@ -163,10 +264,44 @@ def gather_logs(built, root_context):
     return arrays
 
 
+class ResultsError(OSError):
+    """The results file cannot be written; the message says where and why."""
+
+
+def check_results_path(path):
+    """Fails early (ResultsError) when the results file could not be written
+    at `path`: its folder cannot be created or written, or the path is a folder."""
+    path = Path(path)
+    if path.is_dir():
+        raise ResultsError(f"results path {path} is a folder")
+    if path.parent.exists() and not path.parent.is_dir():
+        raise ResultsError(f"{path.parent} is a file, not a folder")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path.parent):
+            pass
+    except OSError as e:
+        raise ResultsError(f"cannot write in {path.parent}: {e.strerror or e}") from None
+
+
 def save_results(path, arrays, meta):
-    """Writes the results file: arrays plus `meta` as a JSON string."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(path, **arrays, meta=np.array(json.dumps(meta)))
+    """Writes the results file atomically: arrays plus `meta` as a JSON string
+    into a temporary file in the same folder, then renamed over `path`. A
+    failed write leaves the old file (or none) and raises ResultsError."""
+    path = Path(path)
+    check_results_path(path)
+    tmp = path.parent / f".{path.name}.{os.getpid()}.tmp"
+    try:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays, meta=np.array(json.dumps(meta)))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException as e:
+        tmp.unlink(missing_ok=True)
+        if isinstance(e, OSError):
+            raise ResultsError(f"cannot write {path}: {e.strerror or e}") from None
+        raise
 
 
 def load_results(path):

@@ -1,10 +1,11 @@
-"""Shared fixtures: planar runs simulated once per test session."""
+"""Shared fixtures and helpers: planar runs simulated once per test session,
+scenario variants."""
 
 import pytest
 
 from diagrams.planar import BuildPlanarDiagram
 from diagrams.run import KINDS
-from diagrams.scenario_io import load_scenario
+from diagrams.scenario_io import load_scenario, scenario_path
 from diagrams.simulate import simulate
 
 
@@ -15,6 +16,17 @@ def run_planar(name, **overrides):
         setattr(scenario, field, value)
     scenario.validate()
     return simulate(BuildPlanarDiagram(scenario), scenario, scenario_id, quiet=True)
+
+
+def variant(tmp_path, name, *changes):
+    """A copy of a shipped scenario with (replace, by) text changes; its path."""
+    text = scenario_path(name).read_text()
+    for replace, by in zip(changes[::2], changes[1::2]):
+        assert replace in text
+        text = text.replace(replace, by, 1)
+    path = tmp_path / "variant.yaml"
+    path.write_text(text)
+    return str(path)
 
 
 @pytest.fixture(scope="session")
