@@ -24,7 +24,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
-                                  require_positive)
+                                  require_positive, require_run_fields)
 from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
 from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
@@ -65,6 +65,24 @@ class MobileRobotConfig:
             raise ScenarioError(f"field 'robot.urdf': file {self.urdf} does not exist")
         return params
 
+    def check_plant(self):
+        """Parses the URDF into a plant and checks the data against it;
+        ScenarioError naming the field (a file that is not the robot's URDF:
+        'robot.urdf')."""
+        params = self.parameters()
+        plant = MultibodyPlant(time_step=0.0)
+        try:
+            AddMobileManipulator(plant, params)
+            plant.Finalize()
+            params.check_against_plant(plant)
+        except RobotDataError as e:
+            raise ScenarioError(f"field 'robot.{e.field}' {e.detail}") from None
+        except Exception as e:  # Drake's parser, or a model without the robot's joints
+            text = str(e).strip()
+            detail = text.splitlines()[0].removeprefix("error: ") if text else type(e).__name__
+            raise ScenarioError(f"field 'robot.urdf': {params.urdf_path} is not a URDF of "
+                                f"this robot: {detail}") from None
+
 
 @dc.dataclass
 class MobileRun:
@@ -97,18 +115,10 @@ class MobileRun:
 
     def validate_run(self):
         """Checks the common fields; ScenarioError naming the field."""
-        require_positive("duration", self.duration)
-        require_positive("control_period", self.control_period)
-        require_positive("log_period", self.log_period)
-        self.robot.parameters()
+        require_run_fields(self)
+        self.robot.check_plant()
         require_nonnegative("drift_rate", self.drift_rate)
-        if not math.isfinite(self.lift_off_threshold):
-            raise ScenarioError(f"field 'lift_off_threshold' must be finite, "
-                                f"got {self.lift_off_threshold}")
         require_nonnegative("lift_off_check_period", self.lift_off_check_period)
-        require_positive("max_joint_speed", self.max_joint_speed)
-        require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
-        require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
 
 
 @dc.dataclass
@@ -130,17 +140,10 @@ class MobileOpenLoopScenario(MobileRun):
         require_nonnegative("profile.start_time", p.start_time)
         require_positive("profile.ramp_time", p.ramp_time)
         require_positive("profile.stop_ramp_time", p.stop_ramp_time)
-        if not (math.isfinite(p.stop_time) and p.stop_time >= p.start_time + p.ramp_time):
+        if not p.stop_time >= p.start_time + p.ramp_time:
             raise ScenarioError(f"field 'profile.stop_time' must be ≥ start_time + ramp_time "
                                 f"= {p.start_time + p.ramp_time:g}, got {p.stop_time}")
-        for name in ("forward_speed", "yaw_rate"):
-            if not math.isfinite(getattr(p, name)):
-                raise ScenarioError(f"field 'profile.{name}' must be finite, "
-                                    f"got {getattr(p, name)}")
         require_length("profile.arm_amplitude", p.arm_amplitude, 3)
-        if not all(math.isfinite(a) for a in p.arm_amplitude):
-            raise ScenarioError(f"field 'profile.arm_amplitude' must be finite, "
-                                f"got {p.arm_amplitude}")
         require_nonnegative("profile.arm_frequency", p.arm_frequency)
         require_nonnegative("wheel_gain", self.wheel_gain)
         require_length("arm_kp", self.arm_kp, 3)

@@ -21,21 +21,26 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRun,
                              mobile_info, mobile_loggers, plot_mobile_open_loop)
 from diagrams.plots import mark_events, save_figure
-from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
-                                  require_nonnegative, require_positive)
+from diagrams.scenario_io import (ScenarioError, require_at_most, require_choice,
+                                  require_length, require_nonnegative, require_positive)
+from diagrams.simulate import MakeSingularityCheck
 from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
 from systems.adaptive_neural_controller import AdaptiveNeuralController
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
 from systems.end_effector_trajectory import EndEffectorTrajectory
 from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
-from systems.mobile_manipulator import (ARM, NUM_REDUCED, WHEELS, ClosedFormCentreOfMass,
-                                        ClosedFormKinematics, MobileManipulatorModel)
+from systems.mobile_manipulator import (ARM, NUM_POSITIONS, NUM_REDUCED, WHEELS,
+                                        ClosedFormCentreOfMass, ClosedFormKinematics,
+                                        MobileManipulatorModel)
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
                                           build_objectives)
+from systems.small_linalg import smallest_singular_value
 from systems.support_forces import MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
 
 CONTROLLERS = ("rannc", "dls_gpm")
+# N_h above this is refused (ours: 10 000 hidden units are 1.5 million weights).
+MAX_HIDDEN = 10_000
 # q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the plant's velocity vector ζ̇.
 REDUCED_SPEEDS = [WHEELS.start, WHEELS.start + 1, ARM.start, ARM.start + 1, ARM.start + 2]
 
@@ -121,6 +126,10 @@ class MobileControlScenario(MobileRun):
     self_motion_speed_scale: float = 1.0
     rannc: RanncGains = dc.field(default_factory=RanncGains)
     dls: DlsGains = dc.field(default_factory=DlsGains)
+    # An end-effector Jacobian J (3×5) whose smallest singular value falls below
+    # this is singular: refused at the start, a `singularity` event during the
+    # run (checked every log_period; 0: no check).
+    singularity_threshold: float = 0.01
 
     def validate(self):
         self.validate_run()
@@ -136,6 +145,8 @@ class MobileControlScenario(MobileRun):
         require_positive("self_motion_speed_scale", self.self_motion_speed_scale)
         g = self.rannc
         require_positive("rannc.num_hidden", g.num_hidden)
+        require_at_most("rannc.num_hidden", g.num_hidden, MAX_HIDDEN)
+        require_nonnegative("rannc.seed", g.seed)
         for name in ("Lambda", "K_P", "K_I", "K"):
             require_length(f"rannc.{name}", getattr(g, name), NUM_REDUCED)
             require_positive(f"rannc.{name}", getattr(g, name))
@@ -150,6 +161,31 @@ class MobileControlScenario(MobileRun):
         require_positive("dls.delta", d.delta)
         require_nonnegative("dls.lambda_max", d.lambda_max)
         require_nonnegative("dls.K_N", d.K_N)
+        require_nonnegative("singularity_threshold", self.singularity_threshold)
+        check_start(self)
+
+
+def check_start(scenario):
+    """Refuses a start the run cannot leave: a desired path whose height over
+    a full swing leaves the arm's vertical reach, or a singular end-effector
+    Jacobian at the initial configuration ζ = 0."""
+    params = scenario.robot.parameters()
+    p = scenario.path
+    shoulder = params.arm_base[2] + params.link_lengths[0]
+    reach = params.link_lengths[1] + params.link_lengths[2]
+    low, high = p.start[2] - abs(p.amplitude_z), p.start[2] + abs(p.amplitude_z)
+    if not (shoulder - reach < low and high < shoulder + reach):
+        raise ScenarioError(f"field 'path': the desired end-effector height spans "
+                            f"{low:.3g}–{high:.3g} m, outside the arm's vertical reach "
+                            f"({shoulder - reach:.3g}–{shoulder + reach:.3g} m; target out "
+                            f"of reach)")
+    _, J = ClosedFormKinematics(params)(np.zeros(NUM_POSITIONS))
+    sigma = smallest_singular_value(J)
+    if sigma < scenario.singularity_threshold:
+        raise ScenarioError(f"field 'robot': the main task (end-effector position) is singular "
+                            f"at the start: smallest singular value of its Jacobian "
+                            f"{sigma:.3g} < singularity_threshold "
+                            f"{scenario.singularity_threshold:g}")
 
 
 def objective_model(model, kinematics):
@@ -279,8 +315,13 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
     info = mobile_info(plant, params)
     info["objective_names"] = [spec.name for spec in scenario.objectives]
     info["task_error_meaning"] = "end-effector position error x - x_d (m)"
+    checks = [MakeLiftOffCheck(support, scenario.lift_off_check_period)]
+    if scenario.singularity_threshold > 0.0:
+        checks.append(MakeSingularityCheck(plant, lambda zeta: kinematics(zeta)[1],
+                                           scenario.singularity_threshold, "end-effector position",
+                                           scenario.log_period))
     return MobileDiagram(diagram, plant, loggers, np.zeros(plant.num_positions() * 2), info,
-                         [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
+                         checks,
                          {"wheel_constraints": wheels, "support_forces": support,
                           "controller": controller},
                          {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer)

@@ -6,6 +6,7 @@
 """
 
 import dataclasses as dc
+import math
 
 import numpy as np
 from pydrake.multibody.parsing import Parser
@@ -15,10 +16,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
-                                  require_nonnegative, require_positive)
+                                  require_nonnegative, require_positive, require_run_fields)
+from diagrams.simulate import MakeSingularityCheck
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
-from systems.multipriority_resolver import RESOLVER_METHODS, MultiPriorityResolver
+from systems.multipriority_resolver import (RESOLVER_METHODS, MultiPriorityResolver,
+                                            task_singular_values)
 from systems.planar_arm import (PAPER_ARM, URDF_PATH, PlanarRegressor, PlanarTaskKinematics,
                                 end_effector_position, lumped_parameters, parameter_names)
 from systems.task_trajectories import TaskReferences, TaskTrajectories
@@ -43,7 +46,7 @@ class PlanarTask:
     # Desired motion: a circle c + ρ[sin ωt, cos ωt] for a position task, a ramp
     # c + ωt for an angle task. c (m or rad), one entry per task row:
     reference_offset: list[float] = dc.field(default_factory=lambda: [0.2, 0.15])
-    # ρ (m), circles only.
+    # ρ (m), circles only; 0 holds the point c (with ω = 0).
     reference_radius: float = 0.0
     # ω (rad/s).
     reference_rate: float = 0.0
@@ -51,6 +54,23 @@ class PlanarTask:
     @property
     def dim(self):
         return 2 if self.kind == "end_effector_position" else 1
+
+    @property
+    def label(self):
+        """The task as written, e.g. "joint_angle 1"."""
+        return self.kind if self.dim == 2 else f"{self.kind} {self.index}"
+
+    def constant_row(self, n):
+        """The constant Jacobian row of an angle task (n entries), None for a
+        position task: two tasks with the same row are the same task."""
+        if self.dim == 2:
+            return None
+        row = np.zeros(n)
+        if self.kind == "link_angle":
+            row[:self.index] = 1.0
+        else:
+            row[self.index - 1] = 1.0
+        return tuple(row)
 
 
 @dc.dataclass
@@ -87,14 +107,19 @@ class PlanarScenario:
     # A run whose joint speed exceeds this (rad/s), or turns non-finite, is
     # stopped and reported as diverged.
     max_joint_speed: float = 50.0
+    # A main task whose Jacobian's smallest singular value falls below this
+    # (m/rad for a position task) is singular: refused at the start, a
+    # `singularity` event during the run (checked every log_period; 0: no
+    # check). At the start the lower tasks' Jacobians projected into the null
+    # space of the tasks above them (the recursive resolver's J̃_i) must pass
+    # it too, unless damped from t = 0.
+    singularity_threshold: float = 0.01
     # Integrator and accuracy of the continuous plant.
     simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
 
     def validate(self):
         n = PAPER_ARM.num_links
-        require_positive("duration", self.duration)
-        require_positive("control_period", self.control_period)
-        require_positive("log_period", self.log_period)
+        require_run_fields(self)
         require_length("q0", self.q0, n)
         require_length("v0", self.v0, n)
         if not self.tasks:
@@ -107,7 +132,25 @@ class PlanarScenario:
             require_length(f"{name}.gain", task.gain, task.dim)
             require_positive(f"{name}.gain", task.gain)
             require_nonnegative(f"{name}.damping", task.damping)
+            require_nonnegative(f"{name}.damping_start_time", task.damping_start_time)
             require_length(f"{name}.reference_offset", task.reference_offset, task.dim)
+            require_nonnegative(f"{name}.reference_radius", task.reference_radius)
+            if task.dim == 1 and task.reference_radius != 0.0:
+                raise ScenarioError(f"field '{name}.reference_radius' must be 0 for a {task.kind} "
+                                    f"task (circles only), got {task.reference_radius:g}")
+            if task.dim == 2 and task.reference_radius == 0.0 and task.reference_rate != 0.0:
+                raise ScenarioError(f"field '{name}.reference_radius' must be positive for a "
+                                    f"circle at reference_rate {task.reference_rate:g} (0 holds "
+                                    f"the point reference_offset, with reference_rate 0)")
+        keys = [task.constant_row(n) for task in self.tasks]
+        for i, key in enumerate(keys):
+            if key in keys[:i]:
+                raise ScenarioError(f"field 'tasks[{i}]' ({self.tasks[i].label}) repeats "
+                                    f"tasks[{keys.index(key)}]")
+        rows = sum(task.dim for task in self.tasks)
+        if rows > n:
+            raise ScenarioError(f"field 'tasks' has {rows} task rows, more than the arm's "
+                                f"{n} joints")
         if self.tasks[0].damping != 0.0:
             raise ScenarioError("field 'tasks[0].damping' must be 0: the main task is "
                                 "executed exactly (J_1 q̇_r = ẋ_1c, Theorem 2)")
@@ -119,9 +162,41 @@ class PlanarScenario:
         require_positive("k1", self.k1)
         require_length("Gamma", self.Gamma, 5 * n - 2)
         require_positive("Gamma", self.Gamma)
-        require_positive("max_joint_speed", self.max_joint_speed)
-        require_positive("simulator_config.accuracy", self.simulator_config.accuracy)
-        require_positive("simulator_config.max_step_size", self.simulator_config.max_step_size)
+        require_nonnegative("singularity_threshold", self.singularity_threshold)
+        self._check_start()
+
+    def _check_start(self):
+        """Refuses a start the run cannot leave: a desired end-effector path
+        outside the workspace, a singular main task at q0, or (recursive
+        resolver) an undamped lower task in an algorithmic singularity at q0."""
+        lengths = np.asarray(PAPER_ARM.lengths)
+        reach, inner = lengths.sum(), max(0.0, 2 * lengths.max() - lengths.sum())
+        for i, task in enumerate(self.tasks):
+            if task.dim == 2:
+                centre = math.hypot(*task.reference_offset)
+                far, near = centre + task.reference_radius, abs(centre - task.reference_radius)
+                if far >= reach or (inner > 0.0 and near <= inner):
+                    raise ScenarioError(
+                        f"field 'tasks[{i}]': the desired end-effector path spans "
+                        f"{near:.3g}–{far:.3g} m from the base, outside the workspace "
+                        f"({inner:.3g}–{reach:.3g} m; target out of reach)")
+        if self.singularity_threshold == 0.0:
+            return
+        kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in self.tasks], lengths)
+        _, J = kinematics(np.array([self.q0], dtype=float))
+        sigma = task_singular_values(J[0], [t.dim for t in self.tasks],
+                                     projected=self.resolver == "recursive")
+        for i, task in enumerate(self.tasks):
+            damped_from_start = task.damping > 0.0 and task.damping_start_time == 0.0
+            if sigma[i] < self.singularity_threshold and not damped_from_start:
+                what = "its Jacobian"
+                if i > 0 and self.resolver == "recursive":
+                    what += (" projected into the null space of the tasks above "
+                             "(an algorithmic singularity)")
+                raise ScenarioError(
+                    f"field 'q0': tasks[{i}] ({task.label}) is singular at the start: smallest "
+                    f"singular value of {what} {sigma[i]:.3g} < singularity_threshold "
+                    f"{self.singularity_threshold:g}")
 
 
 @dc.dataclass
@@ -134,6 +209,7 @@ class PlanarDiagram:
     initial_state: np.ndarray
     info: dict  # data for the results file (true parameters, lengths, names)
     visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
+    checks: list = dc.field(default_factory=list)  # root context → None or an event dict
 
 
 def BuildPlanarDiagram(scenario, meshcat=None):
@@ -212,8 +288,14 @@ def BuildPlanarDiagram(scenario, meshcat=None):
         "parameter_names": parameter_names(n),
         "link_lengths": list(PAPER_ARM.lengths),
     }
+    checks = []
+    if tasks[0].dim == 2 and scenario.singularity_threshold > 0.0:  # angle tasks: constant J
+        main = PlanarTaskKinematics([(tasks[0].kind, tasks[0].index)], PAPER_ARM.lengths)
+        checks.append(MakeSingularityCheck(plant, lambda q: main(q[np.newaxis])[1][0],
+                                           scenario.singularity_threshold,
+                                           f"tasks[0], {tasks[0].label}", scenario.log_period))
     return PlanarDiagram(diagram, plant, loggers,
-                         np.concatenate([scenario.q0, scenario.v0]), info, visualizer)
+                         np.concatenate([scenario.q0, scenario.v0]), info, visualizer, checks)
 
 
 def planar_path(arrays):

@@ -198,7 +198,7 @@ def test_bad_input_is_refused_with_one_line(tmp_path, capsys, replace, by, field
 
 
 def test_robot_data_that_disagrees_with_the_urdf_is_refused(tmp_path):
+    # Valid on its own, but not the URDF's robot: refused at load, before building.
     path = write_variant(tmp_path, "wheel_radius: 0.10", "wheel_radius: 0.12")
-    _, s = load_scenario(str(path), SCHEMAS)  # valid on its own
-    with pytest.raises(ScenarioError, match="^field 'robot.wheel_radius' disagrees with the URDF"):
-        BuildMobileOpenLoopDiagram(s)
+    with pytest.raises(ScenarioError, match="field 'robot.wheel_radius' disagrees with the URDF"):
+        load_scenario(str(path), SCHEMAS)

@@ -1,0 +1,217 @@
+"""Hostile input: every mutated copy of a shipped scenario, and every bad flag,
+either loads (and builds) or stops with exit code 2 and one line naming the
+field or flag; never another exception."""
+
+import math
+import os
+import re
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from diagrams.__main__ import main
+from diagrams.run import KINDS
+from diagrams.scenario_io import ScenarioError, load_scenario, scenario_ids, scenario_path
+
+SCHEMAS = {k: v.schema for k, v in KINDS.items()}
+WRONG_TYPES = ["eight", "", [1, 2], [], {"a": 1}, {}, True, None, 5, 5.5, "1e30"]
+MUTATIONS = ["type", "non_finite", "sign", "zero", "scale", "length", "unknown", "remove",
+             "duplicate"]
+
+
+def nodes(tree, path=()):
+    """Every (path, value) below the root of a YAML tree."""
+    items = tree.items() if isinstance(tree, dict) else (
+        enumerate(tree) if isinstance(tree, list) else ())
+    for key, value in items:
+        yield path + (key,), value
+        yield from nodes(value, path + (key,))
+
+
+def parent_of(tree, path):
+    for key in path[:-1]:
+        tree = tree[key]
+    return tree
+
+
+@st.composite
+def mutated_scenarios(draw):
+    """(YAML text, what was done) of one shipped scenario with one mutation."""
+    name = draw(st.sampled_from(scenario_ids()))
+    tree = yaml.safe_load(scenario_path(name).read_text())
+    path, value = draw(st.sampled_from(list(nodes(tree))))
+    parent, key = parent_of(tree, path), path[-1]
+    mutation = draw(st.sampled_from(MUTATIONS))
+    numbers = [i for i, v in enumerate(value) if isinstance(v, (int, float))
+               and not isinstance(v, bool)] if isinstance(value, list) else []
+    if mutation == "type":
+        parent[key] = draw(st.sampled_from(WRONG_TYPES))
+    elif mutation == "non_finite":
+        bad = draw(st.sampled_from([math.nan, math.inf, -math.inf]))
+        if numbers:
+            value[draw(st.sampled_from(numbers))] = bad
+        else:
+            parent[key] = bad
+    elif mutation in ("sign", "zero", "scale"):
+        factors = {"sign": [-1], "zero": [0], "scale": [1e12, 1e-12]}[mutation]
+        factor = draw(st.sampled_from(factors))
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            parent[key] = value * factor
+        elif numbers:
+            i = draw(st.sampled_from(numbers))
+            value[i] = value[i] * factor
+    elif mutation == "length":
+        if isinstance(value, list) and value:
+            if draw(st.booleans()):
+                value.append(value[-1])
+            else:
+                value.pop()
+        else:
+            parent[key] = [value]
+    elif mutation == "unknown":
+        target = value if isinstance(value, dict) else parent
+        if isinstance(target, dict):
+            target["no_such_field"] = 1.0
+    elif mutation == "remove":
+        parent.pop(key)
+    text = yaml.safe_dump(tree, sort_keys=False)
+    if mutation == "duplicate":  # YAML keeps the last of a key given twice
+        lines = text.splitlines(keepends=True)
+        keys = [i for i, line in enumerate(lines) if re.match(r"^\s*[A-Za-z_]\w*:", line)]
+        i = draw(st.sampled_from(keys))
+        lines.insert(i, lines[i].split(":")[0] + ": 1.0\n")
+        text = "".join(lines)
+    return text, f"{name}: {mutation} at {'.'.join(map(str, path))}"
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mutated_scenarios())
+def test_mutated_scenarios_load_or_stop_with_one_line(tmp_path_factory, case):
+    text, what = case
+    out = tmp_path_factory.getbasetemp() / "mutations"
+    out.mkdir(exist_ok=True)
+    path = out / "mutated.yaml"
+    path.write_text(text)
+    try:
+        _, scenario = load_scenario(str(path), SCHEMAS)
+    except ScenarioError as e:
+        message = str(e)
+        assert "\n" not in message and "field '" in message, (what, message)
+        return
+    # Accepted: it must build (a diagram nobody simulates here).
+    try:
+        KINDS[scenario.kind].build(scenario)
+    except ScenarioError as e:
+        assert "\n" not in str(e) and "field '" in str(e), (what, str(e))
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["planar_adaptive", "--duration", "x"], "--duration"),
+    (["planar_adaptive", "--duration", "nan"], "--duration"),
+    (["planar_adaptive", "--duration", "-1"], "--duration"),
+    (["planar_adaptive", "--duration", "1e-9"], "--duration"),  # shorter than a control period
+    (["planar_adaptive", "--bogus"], "--bogus"),
+    ([], "scenario"),
+    (["no_such_scenario"], "no_such_scenario"),
+    (["missing.yaml"], "missing.yaml"),
+    (["reproduce", "--meshcat"], "--meshcat"),
+])
+def test_bad_flags_stop_with_one_line(capsys, argv, flag):
+    assert run_main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "\n" not in err and flag in err
+
+
+def run_main(argv):
+    """main()'s exit code, also when argparse exits."""
+    try:
+        return main(argv)
+    except SystemExit as e:
+        return e.code
+
+
+def test_bad_out_paths_stop_before_the_run(tmp_path, capsys):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("not a folder")
+    (tmp_path / "taken" / "planar_adaptive.npz").mkdir(parents=True)
+    for out, reason in [(a_file, "is a file, not a folder"),
+                        (a_file / "sub", "Not a directory"),
+                        (tmp_path / "taken", "is a folder")]:
+        assert main(["planar_adaptive", "--no-plots", "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("error: --out: ") and reason in err and "\n" not in err
+    assert list((tmp_path / "taken").iterdir()) == [tmp_path / "taken" / "planar_adaptive.npz"]
+
+
+def changed(name, old, new):
+    """A shipped scenario's text with one change."""
+    text = scenario_path(name).read_text()
+    assert old in text
+    return text.replace(old, new, 1)
+
+
+EXTRA_TASK = "  - kind: joint_angle\n    index: 2\n    gain: [4.0]\n    reference_offset: [0.0]\n"
+
+
+@pytest.mark.parametrize("text, expected", [
+    # The issue's examples, each refused with the field's name and what it must be.
+    (changed("planar_adaptive", "duration: 8.0", 'duration: "eight"'),
+     "field 'duration' must be a number, got 'eight'"),
+    (changed("planar_adaptive", "gain: [5.0, 5.0]", "gain: 5.0"),
+     "field 'tasks[0].gain' must be a list, got 5.0"),
+    (changed("planar_adaptive", "kind: planar", "kind: [planar]"), "field 'kind' is ['planar']"),
+    (changed("planar_adaptive", "duration: 8.0", "duration: 8.0\nduration: 9.0"),
+     "field 'duration' is given twice (lines 4 and 5)"),
+    (changed("planar_adaptive", "duration: 8.0", "duration: 8.0\ncontrol_period: 9.0"),
+     "field 'control_period' must be shorter than duration = 8 s, got 9"),
+    (changed("planar_adaptive", "reference_radius: 1.0", "reference_radius: -1.0"),
+     "field 'tasks[0].reference_radius' must be non-negative"),
+    (changed("planar_adaptive", "reference_rate: 0.25", "reference_rate: .nan"),
+     "field 'tasks[0].reference_rate' must be finite, got nan"),
+    (changed("planar_adaptive", "index: 1", "index: 1\n    damping_start_time: .nan"),
+     "field 'tasks[2].damping_start_time' must be finite"),
+    (changed("planar_adaptive", "duration: 8.0",
+             "duration: 8.0\nsimulator_config: {target_realtime_rate: -1}"),
+     "field 'simulator_config.target_realtime_rate' must be non-negative"),
+    (changed("planar_adaptive", "duration: 8.0",
+             "duration: 8.0\nsimulator_config: {integration_scheme: rk9}"),
+     "field 'simulator_config.integration_scheme' is 'rk9', not one of"),
+    (changed("planar_adaptive", "duration: 8.0", "duration: 8.0\nq0: [0.8727, .inf, -1.6, 0.85]"),
+     "field 'q0[1]' must be finite, got inf"),
+    (changed("planar_adaptive", "index: 4", "index: 1"),
+     "field 'tasks[2]' (joint_angle 1) repeats tasks[1]"),
+    (scenario_path("planar_adaptive").read_text() + EXTRA_TASK,
+     "field 'tasks' has 5 task rows, more than the arm's 4 joints"),
+    (changed("mm_egpm_fuzzy_nn", "num_hidden: 200", "num_hidden: 1000000000000"),
+     "field 'rannc.num_hidden' must be at most 10000"),
+    (changed("mm_egpm_fuzzy_nn", "num_hidden: 200", "num_hidden: many"),
+     "field 'rannc.num_hidden' must be an integer, got 'many'"),
+    (changed("mm_egpm_fuzzy_nn", "seed: 0", "seed: -1"), "field 'rannc.seed' must be non-negative"),
+    (changed("mm_egpm_fuzzy_nn", "    params: {}", "    params: [1, 2]"),
+     "field 'objectives[1].params' must be a mapping, got a list"),
+    (changed("mm_egpm_fuzzy_nn", "duration: 20.0", "duration: 20.0\npath: {speed: .nan}"),
+     "field 'path.speed' must be finite"),
+    (changed("mm_egpm_fuzzy_nn", "duration: 20.0", "duration: 20.0\nrobot: 3"),
+     "field 'robot' must be a mapping"),
+    (changed("mm_egpm_fuzzy_nn", "duration: 20.0",
+             f"duration: 20.0\nrobot: {{urdf: {scenario_path('mm_open_loop')}}}"),
+     "field 'robot.urdf': "),
+])
+def test_hostile_examples_are_named(tmp_path, text, expected):
+    path = tmp_path / "case.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(str(path), SCHEMAS)
+    assert expected in str(info.value) and "\n" not in str(info.value), str(info.value)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_a_read_only_out_folder_stops_before_the_run(tmp_path, capsys):
+    out = tmp_path / "read_only"
+    out.mkdir()
+    out.chmod(0o555)
+    assert main(["planar_adaptive", "--no-plots", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"error: --out: cannot write in {out}: Permission denied"
