@@ -24,8 +24,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
-from diagrams.scenario_io import (ModelErrorConfig, ScenarioError, require_length,
-                                  require_nonnegative, require_positive, require_run_fields)
+from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
+                                  require_positive, require_run_fields)
+from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
 from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
 from systems.mobile_manipulator import (ARM_LINK_NAMES, REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
@@ -122,7 +123,7 @@ class MobileRun:
         self.robot.check_plant()
         require_nonnegative("drift_rate", self.drift_rate)
         require_nonnegative("lift_off_check_period", self.lift_off_check_period)
-        self.model_error.model_error(len(ARM_LINK_NAMES))
+        self.model_error.validate(len(ARM_LINK_NAMES))
 
 
 @dc.dataclass
@@ -197,7 +198,7 @@ def AddMobilePlant(builder, robot, drift_rate, lift_off_threshold, meshcat=None,
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("mobile_manipulator")
     AddMobileManipulator(plant, params, None if model_error is None
-                         else model_error.model_error(len(ARM_LINK_NAMES)))
+                         else model_error.plant_error(len(ARM_LINK_NAMES)))
     plant.Finalize()
     try:
         params.check_against_plant(plant)
@@ -277,8 +278,10 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
         plant, scenario.profile, scenario.wheel_gain, scenario.arm_kp, scenario.arm_kd,
         scenario.control_period, params))
     actuation = controller.GetOutputPort("actuation")
-    builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
-    ConnectActuation(builder, actuation, plant, wheels)
+    builder.Connect(MeasuredState(builder, plant, scenario.model_error, scenario.control_period,
+                                  scenario.duration), controller.GetInputPort("plant_state"))
+    ConnectActuation(builder, AppliedActuation(builder, actuation, scenario.model_error,
+                                               scenario.control_period), plant, wheels)
 
     period = scenario.log_period
     loggers = mobile_loggers(builder, plant, wheels, support, actuation, period)

@@ -25,6 +25,7 @@ from diagrams.plots import mark_events, save_figure
 from diagrams.scenario_io import (ScenarioError, require_at_most, require_choice,
                                   require_length, require_nonnegative, require_positive)
 from diagrams.simulate import MakeSingularityCheck
+from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
 from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
                                                 discrete_loop_margin, effective_gains)
@@ -242,6 +243,9 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat,
         scenario.model_error)
     state = plant.get_state_output_port()
+    # What the controllers read (with sensor noise, if the scenario has it).
+    measured = MeasuredState(builder, plant, scenario.model_error, scenario.control_period,
+                             scenario.duration)
     model = MobileManipulatorModel(params)
     kinematics = ClosedFormKinematics(params)
     h = scenario.control_period
@@ -265,7 +269,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         raise ScenarioError(f"field 'objectives': {e}") from None
     objectives = builder.AddNamedSystem("secondary_objectives", SecondaryObjectives(
         objective_set, plant.num_positions(), plant.num_velocities()))
-    builder.Connect(state, objectives.GetInputPort("plant_state"))
+    builder.Connect(measured, objectives.GetInputPort("plant_state"))
     builder.Connect(support.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
@@ -280,7 +284,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         speeds = np.zeros((NUM_REDUCED, plant.num_positions() + plant.num_velocities()))
         speeds[np.arange(NUM_REDUCED), plant.num_positions() + np.array(REDUCED_SPEEDS)] = 1.0
         select = builder.AddNamedSystem("reduced_speeds", MatrixGain(speeds))
-        builder.Connect(state, select.get_input_port())
+        builder.Connect(measured, select.get_input_port())
         limits = scenario.self_motion_speed_scale * np.asarray(params.speed_limits, float)
         planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
             scenario.planner_weights, -limits, limits,
@@ -294,7 +298,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
             kinematics, [1] * len(scenario.objectives), plant.num_positions(),
             plant.num_velocities(), REDUCED_SPEEDS, h, scenario.null_space_continuity,
             xddot_sd_filter_time_constant=scenario.xddot_sd_filter_time_constant))
-        builder.Connect(state, resolver.GetInputPort("plant_state"))
+        builder.Connect(measured, resolver.GetInputPort("plant_state"))
         for name in ("x_d", "xdot_d", "xddot_d"):
             builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
         builder.Connect(planner.GetOutputPort("self_motion_velocities"),
@@ -309,7 +313,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
             plant.num_positions(), REDUCED_SPEEDS, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
             g.gamma, g.weight_scale, g.seed, h, boundary_layer=g.boundary_layer,
             adapt=g.adapt, inputs=inputs))
-        builder.Connect(state, controller.GetInputPort("plant_state"))
+        builder.Connect(measured, controller.GetInputPort("plant_state"))
         for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
             builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
         checks.append(LoopMarginCheck(
@@ -330,13 +334,14 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         controller = builder.AddNamedSystem("dls_gpm", DlsGpmController(
             MobileManipulatorModel(params), alpha=d.alpha, K_D=d.K_D, K_P=d.K_P,
             delta=d.delta, lambda_max=d.lambda_max, K_N=d.K_N, control_period=h))
-        builder.Connect(state, controller.GetInputPort("plant_state"))
+        builder.Connect(measured, controller.GetInputPort("plant_state"))
         for name in ("x_d", "xdot_d", "xddot_d"):
             builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
         extra_logs = {"qdot_dls": controller.GetOutputPort("qdot_dls"),
                       "damping_factor": controller.GetOutputPort("damping_factor")}
     actuation = controller.GetOutputPort("actuation")
-    ConnectActuation(builder, actuation, plant, wheels)
+    ConnectActuation(builder, AppliedActuation(builder, actuation, scenario.model_error, h),
+                     plant, wheels)
 
     period = scenario.log_period
     loggers = mobile_loggers(builder, plant, wheels, support, actuation, period)

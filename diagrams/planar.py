@@ -18,11 +18,12 @@ from diagrams.metrics import StepLogs
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive, require_run_fields)
 from diagrams.simulate import MakeSingularityCheck
+from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
 from systems.multipriority_resolver import (RESOLVER_METHODS, MultiPriorityResolver,
                                             task_singular_values)
-from systems.planar_arm import (PAPER_ARM, AddPlanarArm, PlanarRegressor, PlanarTaskKinematics,
+from systems.planar_arm import (LINK_NAMES, PAPER_ARM, AddPlanarArm, PlanarRegressor, PlanarTaskKinematics,
                                 end_effector_position, lumped_parameters, parameter_names)
 from systems.task_trajectories import TaskReferences, TaskTrajectories
 
@@ -116,10 +117,14 @@ class PlanarScenario:
     singularity_threshold: float = 0.01
     # Integrator and accuracy of the continuous plant.
     simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
+    # The simulated plant's departure from the paper's arm, which the
+    # controllers keep as their model (Theorem 1's "exact" a stays the paper's).
+    model_error: ModelErrorConfig = dc.field(default_factory=ModelErrorConfig)
 
     def validate(self):
         n = PAPER_ARM.num_links
         require_run_fields(self)
+        self.model_error.validate(len(LINK_NAMES))
         require_length("q0", self.q0, n)
         require_length("v0", self.v0, n)
         if not self.tasks:
@@ -223,7 +228,7 @@ def BuildPlanarDiagram(scenario, meshcat=None):
     else:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     plant.set_name("planar_4dof")
-    AddPlanarArm(plant)
+    AddPlanarArm(plant, scenario.model_error.plant_error(len(LINK_NAMES)))
     plant.Finalize()
     n = plant.num_velocities()
 
@@ -248,11 +253,15 @@ def BuildPlanarDiagram(scenario, meshcat=None):
     state = plant.get_state_output_port()
     for name in ("x_d", "xdot_d", "xddot_d"):
         builder.Connect(trajectories.GetOutputPort(name), resolver.GetInputPort(name))
-    builder.Connect(state, resolver.GetInputPort("plant_state"))
-    builder.Connect(state, controller.GetInputPort("plant_state"))
+    measured = MeasuredState(builder, plant, scenario.model_error, scenario.control_period,
+                             scenario.duration)
+    builder.Connect(measured, resolver.GetInputPort("plant_state"))
+    builder.Connect(measured, controller.GetInputPort("plant_state"))
     for name in ("qdot_r", "qddot_r", "main_task_error", "main_task_jacobian"):
         builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(controller.GetOutputPort("actuation"), plant.get_actuation_input_port())
+    builder.Connect(AppliedActuation(builder, controller.GetOutputPort("actuation"),
+                                     scenario.model_error, scenario.control_period),
+                    plant.get_actuation_input_port())
 
     period = scenario.log_period
     loggers = {

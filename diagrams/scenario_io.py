@@ -9,7 +9,6 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import GetIntegrationSchemes
 
-from systems.model_error import InvalidModelError, ModelError
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 
@@ -102,42 +101,6 @@ def _first_line(error):
     return text[0] if text else type(error).__name__
 
 
-@dataclasses.dataclass
-class Payload:
-    """A point mass welded to the end effector (plant side only)."""
-
-    # m_p (kg, ≥ 0); 0: no payload.
-    mass: float = 0.0
-    # Its position from the end-effector frame's origin, in that frame (m).
-    offset: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-
-
-@dataclasses.dataclass
-class ModelErrorConfig:
-    """What the simulated plant has and the controllers' nominal models do
-    not know (systems.model_error). The defaults change nothing."""
-
-    # A payload at the end effector.
-    payload: Payload = dataclasses.field(default_factory=Payload)
-    # Factors (> 0) on each arm link's mass and rotational inertia together,
-    # one per link in the robot's order (mobile: column, upper arm, forearm;
-    # planar: links 1–4); [] leaves every link nominal.
-    link_mass_scale: list[float] = dataclasses.field(default_factory=list)
-    # Factors (> 0) on each arm link's rotational inertia only; [] nominal.
-    link_inertia_scale: list[float] = dataclasses.field(default_factory=list)
-
-    def model_error(self, num_links):
-        """The systems.model_error.ModelError; ScenarioError naming the field."""
-        error = ModelError(payload_mass=self.payload.mass,
-                           payload_offset=tuple(self.payload.offset),
-                           link_mass_scale=tuple(self.link_mass_scale),
-                           link_inertia_scale=tuple(self.link_inertia_scale))
-        try:
-            return error.validate(num_links)
-        except InvalidModelError as e:
-            field = {"payload_mass": "payload.mass", "payload_offset": "payload.offset"}.get(
-                e.field, e.field)
-            raise ScenarioError(f"field 'model_error.{field}' {e.detail}") from None
 def _schema_fields(schema):
     """name → type of a dataclass or of a Drake config class (its __fields__),
     or None for any other type."""

@@ -72,6 +72,10 @@ class ModelError:
     # Factors (> 0) on each link's rotational inertia about its centre of mass
     # only (on top of link_mass_scale); mass and centre of mass unchanged.
     link_inertia_scale: tuple = ()
+    # Factor (> 0) on every joint's effort limit (the URDF's <limit effort>,
+    # which the plant and the wheel constraints clamp τ to); joints without a
+    # finite limit keep none.
+    effort_limit_scale: float = 1.0
 
     def validate(self, num_links=None):
         """Raises InvalidModelError (one line naming the field) for values that
@@ -90,12 +94,15 @@ class ModelError:
             if len(factors) and num_links is not None and len(factors) != num_links:
                 raise InvalidModelError(name, f"must have {num_links} entries (one per scaled "
                                         f"link), got {len(factors)}")
+        if not (_is_finite(self.effort_limit_scale) and self.effort_limit_scale > 0):
+            raise InvalidModelError("effort_limit_scale", f"must be a positive factor, got "
+                                    f"{self.effort_limit_scale}")
         return self
 
     @property
     def is_nominal(self):
         """True if the plant is the nominal one: no payload, all factors 1."""
-        return self.payload_mass == 0 and all(
+        return self.payload_mass == 0 and self.effort_limit_scale == 1 and all(
             s == 1 for s in (*self.link_mass_scale, *self.link_inertia_scale))
 
 
@@ -122,8 +129,9 @@ def urdf_with_model_error(urdf_text, scaled_links, payload_parent, error):
     Returns:
         The URDF text: each scaled link's <mass> times s_i and its <inertia>
         entries times s_i t_i (s = link_mass_scale, t = link_inertia_scale);
-        with payload_mass > 0, a link PAYLOAD_LINK (a point mass, zero
-        rotational inertia) on a fixed joint PAYLOAD_JOINT to the parent link.
+        every joint's <limit effort> times effort_limit_scale; with
+        payload_mass > 0, a link PAYLOAD_LINK (a point mass, zero rotational
+        inertia) on a fixed joint PAYLOAD_JOINT to the parent link.
     Raises:
         InvalidModelError for an invalid error; ValueError naming a link or
         frame that the URDF does not have.
@@ -143,6 +151,10 @@ def urdf_with_model_error(urdf_text, scaled_links, payload_parent, error):
         for key in INERTIA_ATTRIBUTES:
             if inertia is not None and inertia.get(key) is not None:
                 inertia.set(key, _number(s * t * float(inertia.get(key))))
+    if error.effort_limit_scale != 1:
+        for limit in robot.iter("limit"):
+            if limit.get("effort") is not None:
+                limit.set("effort", _number(error.effort_limit_scale * float(limit.get("effort"))))
     if error.payload_mass > 0:
         if PAYLOAD_LINK in links:
             raise ValueError(f"the URDF already has a link {PAYLOAD_LINK!r}")

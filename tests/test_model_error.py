@@ -349,3 +349,17 @@ def test_payload_offset_is_in_the_parent_frames_axes():
     X_AB = plant.GetJointByName("payload_weld").frame_on_parent().GetFixedPoseInBodyFrame()
     assert plant.GetJointByName("payload_weld").parent_body().name() == "a"
     np.testing.assert_allclose(X_AB.translation(), [1.0, 0.1, 0.2], atol=1e-15)
+
+
+def test_effort_limit_scale_reaches_the_plants_actuators():
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from systems.mobile_manipulator import REFERENCE_ROBOT, AddMobileManipulator
+
+    plant = MultibodyPlant(time_step=0.0)
+    AddMobileManipulator(plant, REFERENCE_ROBOT, ModelError(effort_limit_scale=0.5))
+    plant.Finalize()
+    limits = [plant.get_joint_actuator(i).effort_limit() for i in plant.GetJointActuatorIndices()]
+    assert limits == [0.5 * e for e in REFERENCE_ROBOT.effort_limits]
+    with pytest.raises(InvalidModelError, match="^field 'effort_limit_scale' "):
+        ModelError(effort_limit_scale=0.0).validate()
