@@ -4,7 +4,9 @@ results file, figures and a summary.
   python -m diagrams planar_adaptive --out out
   python -m diagrams my_scenario.yaml --duration 2 --no-plots
   python -m diagrams planar_adaptive_damped --meshcat
+  python -m diagrams planar_adaptive --set controller=nonlinear --set tasks.0.gain=[8, 8]
   python -m diagrams reproduce --out out
+  python -m diagrams sweep seed001_parameter_error --out sweep --workers 2
 
 Exit codes: 0 completed; 1 the run stopped early (divergence, lift-off,
 singularity, an error in the simulator or a system), its results saved;
@@ -31,7 +33,8 @@ def main(argv=None):
         prog="python -m diagrams", description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenario", help="a scenario id (" + ", ".join(scenario_ids())
-                        + "), a path to a scenario YAML file, or 'reproduce'")
+                        + "), a path to a scenario YAML file, 'reproduce', or 'sweep' "
+                        "(python -m diagrams sweep --help)")
     parser.add_argument("--out", default="out", help="output folder (default: out)")
     parser.add_argument("--duration", type=float, default=None,
                         help="simulated time in s (default: the scenario's)")
@@ -39,6 +42,13 @@ def main(argv=None):
     parser.add_argument("--meshcat", action="store_true",
                         help="show the run live in Meshcat (at real time) and save a replay "
                              "HTML next to the results")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="override one field by its dotted path, the value in YAML "
+                             "(tasks.0.gain=[5, 5]); repeatable")
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["sweep"]:
+        from diagrams.sweep import main as sweep_main
+        return sweep_main(argv[1:])
     args = parser.parse_args(argv)
     try:
         return _run(args)
@@ -49,12 +59,14 @@ def main(argv=None):
 
 def _run(args):
     from diagrams.run import RunInterrupted, run_scenario, summary_lines  # Drake imports slowly
+    from diagrams.scenario_io import parse_set
     from diagrams.simulate import ResultsError, exit_code
 
     try:
+        overrides = [parse_set(text) for text in args.set]
         if args.scenario == "reproduce":
-            if args.duration is not None or args.meshcat:
-                raise ScenarioError("--duration and --meshcat apply to one scenario; "
+            if args.duration is not None or args.meshcat or overrides:
+                raise ScenarioError("--duration, --set and --meshcat apply to one scenario; "
                                     "reproduce runs the papers' scenarios as they are")
             from diagrams.report import reproduce
             report = reproduce(args.out, plots=not args.no_plots)
@@ -62,7 +74,7 @@ def _run(args):
             return 0
         scenario_id, arrays, meta, results, figures = run_scenario(
             args.scenario, args.out, args.duration, plots=not args.no_plots,
-            meshcat=args.meshcat)
+            meshcat=args.meshcat, overrides=overrides)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -46,11 +46,14 @@ KINDS = {
     "mobile_control": ScenarioKind(MobileControlScenario, BuildMobileControlDiagram,
                                    plot_mobile_control, mobile_path),
 }
+SCHEMAS = {k: v.schema for k, v in KINDS.items()}
 
 
-def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, meshcat=False):
-    """Runs one scenario id or YAML file; writes the results file, the figures,
-    a picture of the Diagram and, with meshcat, a replay HTML.
+def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, meshcat=False,
+                 overrides=()):
+    """Runs one scenario id or YAML file, with overrides (scenario_io.Override,
+    the --set flags) applied; writes the results file, the figures, a picture
+    of the Diagram and, with meshcat, a replay HTML.
 
     With meshcat the run is shown live in Meshcat at real time (the scenario's
     simulator_config.target_realtime_rate, if set, wins).
@@ -60,7 +63,7 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
     is built), ResultsError when the results file cannot be written after
     the run, RunInterrupted after saving a run stopped by a signal.
     """
-    scenario_id, scenario = load_scenario(name, {k: v.schema for k, v in KINDS.items()})
+    scenario_id, scenario = load_scenario(name, SCHEMAS, overrides)
     if duration is not None:
         scenario = with_duration(scenario, duration)
     kind = KINDS[scenario.kind]

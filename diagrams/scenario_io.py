@@ -2,11 +2,12 @@
 
 import dataclasses
 import math
+import re
 import typing
 from pathlib import Path
 
 import yaml
-from pydrake.common.yaml import yaml_load_typed
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import GetIntegrationSchemes
 
 from systems.model_error import InvalidModelError, ModelError
@@ -35,24 +36,57 @@ def scenario_path(name):
     return path
 
 
-def load_scenario(name, schemas):
+def load_scenario(name, schemas, overrides=()):
     """Loads a scenario id or YAML path into the dataclass its `kind` names.
 
     Every field is checked before anything is built: YAML syntax, duplicate
     keys, unknown fields, types, non-finite numbers anywhere, then the
-    schema's validate().
+    schema's validate(). Overrides are applied to the file's YAML data first
+    (see apply_overrides), so every check applies to them unchanged; an
+    error in an overridden field is named by the override's source.
 
     Args:
         name: scenario id (a file under diagrams/scenarios) or a .yaml path.
         schemas: dict kind → dataclass with a validate() method.
+        overrides: Override items (parse_set), applied in order.
     Returns:
         (scenario id, validated dataclass instance).
     Raises:
         ScenarioError: one line naming the field and what it must be.
     """
     path = scenario_path(name)
+    raw = read_yaml(path)
+    if not isinstance(raw, dict) or "kind" not in raw:
+        raise ScenarioError(f"{path.name}: field 'kind' is missing (one of {', '.join(schemas)})")
+    kind = raw["kind"]
+    if not isinstance(kind, str) or kind not in schemas:
+        raise ScenarioError(f"{path.name}: field 'kind' is {kind!r}, not one of {', '.join(schemas)}")
+    # Drake's loader drops root keys that start with "_" (YAML anchors).
+    data = {k: v for k, v in raw.items() if not str(k).startswith("_")}
+    if overrides:
+        data = apply_overrides(data, overrides, schemas[kind])
     try:
-        raw = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
+        require_types(data, schemas[kind])
+        if overrides:
+            scenario = yaml_load_typed(schema=schemas[kind], data=yaml.safe_dump(data))
+        else:
+            scenario = yaml_load_typed(schema=schemas[kind], filename=str(path))
+    except ScenarioError as e:
+        raise ScenarioError(f"{_source(e, path, overrides)}: {e}") from None
+    except Exception as e:  # anything the typed loader still refuses
+        raise ScenarioError(f"{_source(e, path, overrides)}: {_first_line(e)}") from None
+    try:
+        scenario.validate()
+    except ScenarioError as e:
+        raise ScenarioError(f"{_source(e, path, overrides)}: {e}") from None
+    return path.stem, scenario
+
+
+def read_yaml(path):
+    """The YAML data of a file; ScenarioError "<file name>: ..." for a file
+    that cannot be read, YAML syntax or a key given twice."""
+    try:
+        return yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
     except ScenarioError as e:
         raise ScenarioError(f"{path.name}: {e}") from None
     except yaml.MarkedYAMLError as e:
@@ -60,25 +94,6 @@ def load_scenario(name, schemas):
         raise ScenarioError(f"{path.name}: not valid YAML: {e.problem}{where}") from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
         raise ScenarioError(f"{path.name}: cannot be read: {_first_line(e)}") from None
-    if not isinstance(raw, dict) or "kind" not in raw:
-        raise ScenarioError(f"{path.name}: field 'kind' is missing (one of {', '.join(schemas)})")
-    kind = raw["kind"]
-    if not isinstance(kind, str) or kind not in schemas:
-        raise ScenarioError(f"{path.name}: field 'kind' is {kind!r}, not one of {', '.join(schemas)}")
-    try:
-        # Drake's loader drops root keys that start with "_" (YAML anchors).
-        require_types({k: v for k, v in raw.items() if not str(k).startswith("_")},
-                      schemas[kind])
-        scenario = yaml_load_typed(schema=schemas[kind], filename=str(path))
-    except ScenarioError as e:
-        raise ScenarioError(f"{path.name}: {e}") from None
-    except Exception as e:  # anything the typed loader still refuses
-        raise ScenarioError(f"{path.name}: {_first_line(e)}") from None
-    try:
-        scenario.validate()
-    except ScenarioError as e:
-        raise ScenarioError(f"{path.name}: {e}") from None
-    return path.stem, scenario
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -304,3 +319,128 @@ def require_length(name, value, length):
 def require_choice(name, value, choices):
     if value not in choices:
         raise ScenarioError(f"field '{name}' is {value!r}, not one of {', '.join(choices)}")
+
+
+# Overrides (--set PATH=VALUE and the sweeps): edits of the raw YAML data
+# before the typed load, so that a scenario with overrides passes exactly the
+# checks of a file with those values written in.
+
+@dataclasses.dataclass(frozen=True)
+class Override:
+    """One field set by a dotted path, e.g. tasks.0.gain = [5, 5]."""
+
+    # Dotted path; list entries by their index (tasks.0.gain, or tasks[0].gain).
+    path: str
+    # The value, as YAML data (numbers, strings, lists, mappings).
+    value: object
+    # How an error names it, e.g. "--set tasks.0.gain".
+    source: str
+
+
+def parse_set(text):
+    """An Override from a --set argument PATH=VALUE, VALUE in YAML syntax."""
+    path, sep, value = text.partition("=")
+    path = path.strip()
+    if not sep or not path:
+        raise ScenarioError(f"--set {text}: must be PATH=VALUE, e.g. tasks.0.gain=[5, 5]")
+    try:
+        data = yaml.load(value, Loader=_UniqueKeyLoader)
+    except ScenarioError as e:
+        raise ScenarioError(f"--set {path}: {e}") from None
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"--set {path}: value {value!r} is not valid YAML: "
+                            f"{getattr(e, 'problem', None) or _first_line(e)}") from None
+    return Override(path, data, f"--set {path}")
+
+
+def path_keys(path):
+    """'tasks.0.gain' or 'tasks[0].gain' → ['tasks', 0, 'gain']."""
+    keys = re.sub(r"\[(\d+)\]", r".\1", path).split(".")
+    return [int(k) if k.isdigit() else k for k in keys]
+
+
+def apply_overrides(raw, overrides, schema):
+    """A copy of raw YAML data (a mapping) with each Override set.
+
+    A path must name a field of the schema (a dataclass), whether or not the
+    file gives it: a missing mapping is created, a missing list starts from
+    the field's default; list indices must exist. The value's type is not
+    checked here: load_scenario checks the result like a file.
+    Raises ScenarioError "<source>: ..." naming the path.
+    """
+    raw = _unshared(raw)
+    for override in overrides:
+        try:
+            _set_path(raw, path_keys(override.path), _unshared(override.value), schema)
+        except ScenarioError as e:
+            raise ScenarioError(f"{override.source}: {e}") from None
+    return raw
+
+
+def _set_path(node, keys, value, schema):
+    if keys[0] == "kind":
+        raise ScenarioError("field 'kind' selects the schema and cannot be overridden")
+    done = ""
+    for i, key in enumerate(keys):
+        where = f"field '{done}'" if done else "the scenario"
+        origin = typing.get_origin(schema)
+        if origin is list:
+            if not isinstance(key, int):
+                raise ScenarioError(f"{where} is a list; {key!r} is not an index")
+            if not isinstance(node, list) or not key < len(node):
+                size = len(node) if isinstance(node, list) else 0
+                raise ScenarioError(f"{where} has {size} entries; index {key} is out of range")
+            child = typing.get_args(schema)[0]
+            done = f"{done}[{key}]"
+        else:
+            fields = ({str(key): typing.get_args(schema)[1]} if origin is dict
+                      else _schema_fields(schema))
+            if fields is None:
+                raise ScenarioError(f"{where} is a value, it has no field {key!r}")
+            if key not in fields:
+                raise ScenarioError(f"field '{done + '.' if done else ''}{key}' is unknown; "
+                                    f"{schema.__name__} has {', '.join(fields)}")
+            if not isinstance(node, dict):
+                raise ScenarioError(f"{where} must be a mapping, got {_shown(node)}")
+            child = fields[key]
+            if i + 1 < len(keys) and key not in node:
+                node[key] = _raw_default(schema, key, child)
+            done = f"{done}.{key}" if done else key
+        if i + 1 == len(keys):
+            node[key] = value
+        else:
+            node, schema = node[key], child
+
+
+def _raw_default(schema, name, child):
+    """The YAML data of a field's default (a field the file leaves out)."""
+    if typing.get_origin(child) is dict or _schema_fields(child) is not None:
+        return {}  # a mapping: its own fields keep their defaults
+    return yaml.safe_load(yaml_dump_typed(schema()))[name]
+
+
+def _unshared(value):
+    """A copy of YAML data in which no list or mapping is shared (YAML aliases
+    are one object: an override must change one place only)."""
+    if isinstance(value, dict):
+        return {k: _unshared(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_unshared(v) for v in value]
+    return value
+
+
+def _source(error, path, overrides):
+    """What an error of the loaded scenario is named by: the override whose
+    path holds the field the message names, or else the file (with the
+    overrides applied to it)."""
+    named = re.match(r"field '([^']+)'", str(error))
+    if named:
+        field = path_keys(named.group(1))
+        for override in reversed(overrides):
+            keys = path_keys(override.path)
+            n = min(len(keys), len(field))
+            if field[:n] == keys[:n]:  # the override is in the field, or the field in it
+                return override.source
+    if overrides:
+        return f"{path.name} with {', '.join(o.source for o in overrides)}"
+    return path.name
