@@ -1,0 +1,297 @@
+"""Sweeps on Dask: a small planar sweep on a LocalCluster of 2 processes and on
+a `dask scheduler` + `dask worker` started as subprocesses, the same rows and
+bit-identical arrays as a run alone; resume; a run that lifts off or raises is
+a row; a bad sweep file is one line before any worker starts."""
+
+import csv
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import diagrams.sweep as sweep_module
+from diagrams.__main__ import main
+from diagrams.planar import PlanarScenario
+from diagrams.run import run_scenario
+from diagrams.scenario_io import ModelErrorConfig, parse_set
+from diagrams.simulate import load_results
+from diagrams.sweep import load_sweep, run_sweep, run_task, sweep_runs
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TINY = """\
+base: planar_adaptive
+duration: 0.3
+vary:
+  controller: [adaptive, nonlinear]
+  initial_estimate_scale: [0.5, 1.0]
+task_tolerance: 0.01
+"""
+# The columns two runs of one sweep must agree on (not wall time, worker).
+SAME = ["run_id", "controller", "initial_estimate_scale", "completed", "event",
+        "rms_position_error", "rms_position_error_late", "peak_position_error", "peak_torque",
+        "torque_chatter", "control_steps"]
+
+
+def write(tmp_path, text, name="tiny.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def arrays_of(path):
+    return load_results(path)[0]
+
+
+def assert_same_arrays(a, b):
+    assert a.keys() == b.keys()
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+@pytest.fixture(scope="module")
+def local_sweep(tmp_path_factory):
+    """The tiny sweep on a LocalCluster of 2 worker processes."""
+    tmp = tmp_path_factory.mktemp("local")
+    path = write(tmp, TINY)
+    return path, run_sweep(path, tmp / "out", workers=2, progress=False)
+
+
+@pytest.fixture(scope="module")
+def remote_cluster(tmp_path_factory):
+    """`dask scheduler` and one `dask worker` (1 thread) on 127.0.0.1 as
+    subprocesses, with this checkout on the worker's path; their address."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    log = tmp_path_factory.mktemp("cluster")
+    procs = []
+    try:
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1", "--port",
+             str(port), "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
+            stderr=open(log / "scheduler.log", "w")))
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "dask", "worker", address, "--nthreads", "1",
+             "--nworkers", "1", "--no-dashboard", "--death-timeout", "60"], env=env,
+            stdout=subprocess.DEVNULL, stderr=open(log / "worker.log", "w"), cwd=log))
+        from distributed import Client
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with Client(address, timeout="5s") as client:
+                    client.wait_for_workers(1, timeout=60)
+                break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.5)
+        yield address
+    finally:
+        for proc in reversed(procs):
+            proc.terminate()
+        for proc in procs:
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+
+def test_local_cluster_sweep(local_sweep):
+    path, result = local_sweep
+    assert (result.done, result.failed, result.skipped) == (4, 0, 0)
+    rows = read_csv(result.csv)
+    assert [(r["controller"], r["initial_estimate_scale"]) for r in rows] == [
+        ("adaptive", "0.5"), ("adaptive", "1.0"), ("nonlinear", "0.5"), ("nonlinear", "1.0")]
+    for row in rows:
+        assert row["completed"] == "True"
+        assert float(row["real_time_factor"]) > 0
+        arrays, meta = load_results(result.csv.parent / "runs" / f"{row['run_id']}.npz")
+        assert meta["simulated_time"] == pytest.approx(0.3)
+        assert f"controller: {row['controller']}" in meta["scenario"]
+        assert float(row["rms_position_error_late"]) == meta["metrics"]["rms_position_error_late"]
+    # The adaptive law moves â from â(0) = 0.5 a; Theorem 1 has no estimates to log.
+    adaptive = arrays_of(result.csv.parent / "runs" / f"{rows[0]['run_id']}.npz")
+    nonlinear = arrays_of(result.csv.parent / "runs" / f"{rows[2]['run_id']}.npz")
+    np.testing.assert_allclose(adaptive["a_hat"][0], 0.5 * adaptive["a_true"], rtol=1e-3)
+    assert np.abs(adaptive["a_hat"][-1] - adaptive["a_hat"][0]).max() > 0
+    assert "a_hat" not in nonlinear
+    report = result.report.read_text()
+    assert "**adaptive** keeps the task in" in report
+    assert (result.csv.parent / "sweep_rms_position_error_late.png").is_file()
+
+
+def test_a_run_alone_gives_the_sweeps_arrays(local_sweep, tmp_path):
+    """Bit-identical arrays: run_scenario with the same --set overrides, and
+    the LocalCluster worker."""
+    _, result = local_sweep
+    row = read_csv(result.csv)[2]
+    _, alone, _, _, _ = run_scenario(
+        "planar_adaptive", tmp_path, plots=False, quiet=True,
+        overrides=[parse_set("duration=0.3"), parse_set(f"controller={row['controller']}"),
+                   parse_set(f"initial_estimate_scale={row['initial_estimate_scale']}")])
+    assert_same_arrays(alone, arrays_of(result.csv.parent / "runs" / f"{row['run_id']}.npz"))
+
+
+def test_remote_cluster_same_rows_and_resume(local_sweep, remote_cluster, tmp_path, capsys):
+    path, local = local_sweep
+    out = tmp_path / "out"
+    remote = run_sweep(path, out, scheduler=remote_cluster, progress=False)
+    assert (remote.done, remote.failed, remote.skipped) == (4, 0, 0)
+    local_rows, remote_rows = read_csv(local.csv), read_csv(remote.csv)
+    assert [[r[c] for c in SAME] for r in remote_rows] == [[r[c] for c in SAME]
+                                                           for r in local_rows]
+    assert {r["worker"] for r in remote_rows} == {remote_rows[0]["worker"]}  # the one worker
+    for row in remote_rows:
+        name = f"{row['run_id']}.npz"
+        assert_same_arrays(arrays_of(out / "runs" / name),
+                           arrays_of(local.csv.parent / "runs" / name))
+
+    # Resume: only the run whose file is gone runs again; the others are untouched.
+    runs = out / "runs"
+    gone = runs / f"{remote_rows[1]['run_id']}.npz"
+    gone.unlink()
+    mtimes = {p.name: p.stat().st_mtime_ns for p in runs.glob("*.npz")}
+    assert main(["sweep", path, "--out", str(out), "--scheduler", remote_cluster]) == 0
+    assert "1 done, 0 failed (stopped early or raised), 3 skipped" in capsys.readouterr().out
+    assert gone.is_file()
+    assert {p.name: p.stat().st_mtime_ns for p in runs.glob("*.npz")
+            if p.name in mtimes} == mtimes
+    assert [[r[c] for c in SAME] for r in read_csv(remote.csv)] == [
+        [r[c] for c in SAME] for r in remote_rows]
+
+
+def test_lift_off_is_a_row_and_the_sweep_exits_0(remote_cluster, tmp_path, capsys):
+    """A lift-off threshold above the castor's static load stops that run at
+    t = 0; the sweep still exits 0 and counts it."""
+    path = write(tmp_path, "base: mm_dls_gpm_tuned\nduration: 0.1\n"
+                           "vary:\n  lift_off_threshold: [0.0, 1000.0]\n")
+    out = tmp_path / "out"
+    assert main(["sweep", path, "--out", str(out), "--scheduler", remote_cluster]) == 0
+    assert "1 done, 1 failed" in capsys.readouterr().out
+    rows = read_csv(out / "sweep.csv")
+    assert [r["completed"] for r in rows] == ["True", "False"]
+    assert rows[1]["event"].startswith("lift_off: at t = 0.0000 s")
+    assert float(rows[1]["event_time"]) == 0.0
+    assert float(rows[0]["min_support_force"]) > 0  # the mobile metrics are columns
+    assert "keeps the wheels on the ground in 1 of 2 runs" in (out / "sweep_report.md").read_text()
+    _, meta = load_results(out / "runs" / f"{rows[1]['run_id']}.npz")  # what it recorded
+    assert meta["events"][0]["type"] == "lift_off"
+
+
+def test_a_task_that_raises_returns_its_error(remote_cluster):
+    from distributed import Client
+    with Client(remote_cluster) as client:
+        arrays, meta = client.submit(run_task, "planar", "x", "tasks: 5", pure=False).result()
+    assert arrays is None
+    assert re.match(r"^\w+Error: \S", meta["error"]), meta["error"]
+    assert meta["worker"].startswith("tcp://127.0.0.1:")
+
+
+@pytest.mark.parametrize("text, message", [
+    (TINY.replace("controller:", "tasks.0.gian:"),
+     "tiny.yaml: vary.tasks.0.gian: field 'tasks[0].gian' is unknown"),
+    (TINY.replace("[adaptive, nonlinear]", "[]"), "tiny.yaml: field 'vary.controller' is empty"),
+    ("base: planar_adaptive\nvary: {}\n", "tiny.yaml: field 'vary' is empty and there are no "
+                                         "samples"),
+    (TINY.replace("[0.5, 1.0]", "[0.5, fast]"), "tiny.yaml: vary.initial_estimate_scale: field "
+                                                "'initial_estimate_scale' must be a number, "
+                                                "got 'fast'"),
+    (TINY.replace("[0.5, 1.0]", "[0.5, -1.0]"), "tiny.yaml: vary.initial_estimate_scale: field "
+                                                "'initial_estimate_scale' must be positive"),
+    (TINY.replace("[0.5, 1.0]", "0.5"), "tiny.yaml: field 'vary.initial_estimate_scale' must be "
+                                        "a list, got 0.5"),
+    (TINY.replace("[0.5, 1.0]", "[0.5, 0.5]"), "tiny.yaml: runs 0 and 1 are the same scenario"),
+    (TINY.replace("duration: 0.3", "duration: 1e-4"),
+     "planar_adaptive.yaml with tiny.yaml: duration, tiny.yaml: vary.controller, tiny.yaml: "
+     "vary.initial_estimate_scale: field 'control_period' must be shorter"),
+    (TINY.replace("planar_adaptive", "planar_adaptve"), "tiny.yaml: field 'base': unknown "
+                                                        "scenario 'planar_adaptve'"),
+    (TINY.replace("base: planar_adaptive\n", ""), "tiny.yaml: field 'base' must be given once"),
+    (TINY + "tolerance: 1\n", "tiny.yaml: field 'tolerance' is unknown; Sweep has"),
+    (TINY + "samples: {n: 2, fields: {k1: {uniform: [1.0]}}}\n",
+     "tiny.yaml: field 'samples.fields.k1' must be one of uniform: [low, high] or normal"),
+    (TINY + "samples: {n: 2, fields: {k1: {normal: [1.0, -1]}}}\n",
+     "tiny.yaml: field 'samples.fields.k1.normal[1]' must be non-negative"),
+    (TINY + "samples: {n: 2, fields: {k1: {normal: [-5.0, 0.1]}}}\n",
+     "tiny.yaml: samples.fields.k1: field 'k1' must be positive"),
+    (TINY + "samples: {n: 2, fields: {controller: {normal: [1.0, 0.1]}}}\n",
+     "tiny.yaml: field 'samples.fields.controller' is varied too"),
+])
+def test_bad_sweep_file_is_one_line_before_any_worker(tmp_path, capsys, monkeypatch, text,
+                                                      message):
+    def no_cluster(self):
+        raise AssertionError("a cluster was started for a bad sweep file")
+    monkeypatch.setattr(sweep_module._Client, "__enter__", no_cluster)
+    code = main(["sweep", write(tmp_path, text), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.startswith(f"error: {message}"), err
+    assert err.count("\n") == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_grid_times_samples(tmp_path):
+    """Every grid point × every sample; the samples are default_rng(seed)'s
+    draws in the order written, the same at each grid point."""
+    path, sweep = load_sweep(write(tmp_path, TINY.replace("  initial_estimate_scale: [0.5, 1.0]\n",
+                                                          "") + """\
+samples:
+  n: 3
+  seed: 7
+  fields:
+    initial_estimate_scale: {uniform: [0.4, 0.6]}
+    k1: {normal: [1.0, 0.1]}
+"""))
+    runs = sweep_runs(path, sweep)
+    rng = np.random.default_rng(7)
+    expected = [(rng.uniform(0.4, 0.6), rng.normal(1.0, 0.1)) for _ in range(3)]
+    assert [r.values["controller"] for r in runs] == ["adaptive"] * 3 + ["nonlinear"] * 3
+    for i, run in enumerate(runs):
+        assert (run.values["initial_estimate_scale"], run.values["k1"]) == expected[i % 3]
+        assert f"initial_estimate_scale: {expected[i % 3][0]!r}" in run.text
+    assert len({r.run_id for r in runs}) == 6
+
+
+def test_run_id_follows_the_scenario(tmp_path):
+    """A changed value changes only its runs' ids; another base is another id."""
+    path, sweep = load_sweep(write(tmp_path, TINY))
+    before = {r.run_id for r in sweep_runs(path, sweep)}
+    path, sweep = load_sweep(write(tmp_path, TINY.replace("[0.5, 1.0]", "[0.5, 0.75]")))
+    after = {r.run_id for r in sweep_runs(path, sweep)}
+    assert len(before & after) == 2
+    path, sweep = load_sweep(write(tmp_path, TINY.replace("base: planar_adaptive\n", "").replace(
+        "vary:\n", "vary:\n  base: [planar_adaptive, planar_nonlinear]\n")))
+    runs = sweep_runs(path, sweep)
+    assert len(runs) == 8 and {r.run_id for r in runs[:4]} == before
+    assert {r.scenario_id for r in runs} == {"planar_adaptive", "planar_nonlinear"}
+
+
+@pytest.mark.skipif(not hasattr(PlanarScenario(), "model_error"),
+                    reason="needs model_error on the planar scenarios (being added in main)")
+def test_shipped_planar_sweep_loads():
+    path, sweep = load_sweep("seed001_parameter_error")
+    runs = sweep_runs(path, sweep)
+    assert len(runs) == 24 and {r.values["controller"] for r in runs} == {"adaptive",
+                                                                         "nonlinear"}
+
+
+@pytest.mark.skipif(not hasattr(ModelErrorConfig(), "sensor_noise"),
+                    reason="needs model_error.sensor_noise (being added in main)")
+def test_shipped_mobile_sweep_loads():
+    path, sweep = load_sweep("seed000_model_error")
+    runs = sweep_runs(path, sweep)
+    assert {r.scenario_id for r in runs} == {"mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned"}
