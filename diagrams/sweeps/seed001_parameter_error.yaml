@@ -10,5 +10,6 @@ vary:
   initial_estimate_scale: [0.25, 0.5, 1.0, 1.5]
   # Needs model_error on the planar scenarios (in the works).
   model_error.payload.mass: [0.0, 0.5, 1.0]
-# rms_position_error_late (4–8 s) below 1 cm: the task is kept.
-task_tolerance: 0.01
+# rms_position_error_late (4–8 s) below 2 mm: the task is kept (planar_adaptive,
+# â(0) = 0.5 a, reaches 0.5 mm; Theorem 1 with that fixed estimate 4 mm).
+task_tolerance: 0.002
