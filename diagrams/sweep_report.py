@@ -118,10 +118,11 @@ def sweep_sentences(sweep, runs, rows):
     return lines
 
 
-def plot_sweep(sweep_id, runs, rows, out_dir):
+def plot_sweep(sweep_id, runs, rows, out_dir, tolerance):
     """One figure per metric present: the metric against each varied field,
     a series per method (markers for every run, × for runs that stopped
-    early, a line through the mean at each value). Returns the paths."""
+    early, a line through the mean at each value; dotted: the task
+    tolerance (m) and zero support force). Returns the paths."""
     fields = list(runs[0].values)
     series = series_field(fields, runs)
     xs = [f for f in fields if f != series] or fields
@@ -156,9 +157,10 @@ def plot_sweep(sweep_id, runs, rows, out_dir):
                 ax.set_xticks(range(len(ticks)), ticks, rotation=15, fontsize=7)
             ax.set(xlabel=field, ylabel=f"{metric} ({unit})")
             ax.grid(alpha=0.3)
-        if metric == "min_support_force":
+        bound = {"min_support_force": 0.0, "rms_position_error_late": tolerance}.get(metric)
+        if bound is not None:  # lift-off; the task tolerance
             for ax in axes[0]:
-                ax.axhline(0.0, color="r", ls=":", lw=1)
+                ax.axhline(bound, color="r", ls=":", lw=1)
         axes[0][0].legend(fontsize=7, title=series)
         fig.suptitle(f"{sweep_id}: {metric} (× stopped early)", fontsize=9)
         paths.append(save_figure(fig, out_dir / f"sweep_{metric}.png"))
@@ -167,7 +169,7 @@ def plot_sweep(sweep_id, runs, rows, out_dir):
 
 def write_sweep_report(sweep_id, sweep, runs, rows, out_dir, plots=True):
     """Writes out_dir/sweep_report.md (and its figures); returns its path."""
-    figures = plot_sweep(sweep_id, runs, rows, out_dir) if plots else []
+    figures = plot_sweep(sweep_id, runs, rows, out_dir, sweep.task_tolerance) if plots else []
     fields = list(runs[0].values)
     completed = sum(row["completed"] is True for row in rows)
     lines = [f"# Sweep {sweep_id}", "", sweep.description, "",
