@@ -19,20 +19,20 @@ class ScenarioError(ValueError):
     """A scenario that cannot be run; the message names the field."""
 
 
-def scenario_ids():
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+def scenario_ids(folder=SCENARIO_DIR):
+    return sorted(p.stem for p in folder.glob("*.yaml"))
 
 
-def scenario_path(name):
-    """The YAML file of a scenario id, or the path itself if it is a file."""
+def scenario_path(name, folder=SCENARIO_DIR, what="scenario"):
+    """The YAML file of an id (a file in folder), or the path itself if it is a file."""
     path = Path(name)
     if path.suffix in (".yaml", ".yml"):
         if not path.is_file():
-            raise ScenarioError(f"scenario file {name} does not exist")
+            raise ScenarioError(f"{what} file {name} does not exist")
         return path
-    path = SCENARIO_DIR / f"{name}.yaml"
+    path = folder / f"{name}.yaml"
     if not path.is_file():
-        raise ScenarioError(f"unknown scenario {name!r}; known: {', '.join(scenario_ids())}")
+        raise ScenarioError(f"unknown {what} {name!r}; known: {', '.join(scenario_ids(folder))}")
     return path
 
 

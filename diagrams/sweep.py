@@ -41,9 +41,9 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from diagrams.scenario_io import (Override, ScenarioError, load_scenario, read_yaml,
-                                  require_finite, require_nonnegative, require_positive,
-                                  require_types, scenario_path)
+from diagrams.scenario_io import (Override, ScenarioError, _first_line, load_scenario,
+                                  read_yaml, require_finite, require_nonnegative,
+                                  require_positive, require_types, scenario_ids, scenario_path)
 
 SWEEP_DIR = Path(__file__).resolve().parent / "sweeps"
 
@@ -148,16 +148,7 @@ class Run:
 
 def sweep_path(name):
     """The YAML file of a sweep id (diagrams/sweeps), or the path itself."""
-    path = Path(name)
-    if path.suffix in (".yaml", ".yml"):
-        if not path.is_file():
-            raise ScenarioError(f"sweep file {name} does not exist")
-        return path
-    path = SWEEP_DIR / f"{name}.yaml"
-    if not path.is_file():
-        known = ", ".join(sorted(p.stem for p in SWEEP_DIR.glob("*.yaml")))
-        raise ScenarioError(f"unknown sweep {name!r}; known: {known}")
-    return path
+    return scenario_path(name, SWEEP_DIR, "sweep")
 
 
 def load_sweep(name):
@@ -243,11 +234,6 @@ def run_task(kind, scenario_id, text):
         return None, {"error": f"{type(e).__name__}: {_first_line(e)}", "worker": worker}
     meta["worker"] = worker
     return arrays, meta
-
-
-def _first_line(error):
-    text = str(error).strip().splitlines()
-    return text[0] if text else ""
 
 
 def run_row(run, meta):
@@ -399,8 +385,8 @@ class _Parser(argparse.ArgumentParser):
 def main(argv=None):
     parser = _Parser(prog="python -m diagrams sweep", description=__doc__,
                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("sweep", help="a sweep id (" + ", ".join(
-        sorted(p.stem for p in SWEEP_DIR.glob("*.yaml"))) + ") or a path to a sweep YAML file")
+    parser.add_argument("sweep", help="a sweep id (" + ", ".join(scenario_ids(SWEEP_DIR))
+                        + ") or a path to a sweep YAML file")
     parser.add_argument("--out", default="sweep", help="output folder (default: sweep)")
     parser.add_argument("--workers", type=int, default=None,
                         help="LocalCluster worker processes (default: the machine's cores)")

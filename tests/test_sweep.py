@@ -19,7 +19,8 @@ import diagrams.sweep as sweep_module
 from diagrams.__main__ import main
 from diagrams.planar import PlanarScenario
 from diagrams.run import run_scenario
-from diagrams.scenario_io import ModelErrorConfig, parse_set
+from diagrams.mobile_control import MobileControlScenario
+from diagrams.scenario_io import parse_set
 from diagrams.simulate import load_results
 from diagrams.sweep import load_sweep, run_sweep, run_task, sweep_runs
 
@@ -289,7 +290,7 @@ def test_shipped_planar_sweep_loads():
                                                                          "nonlinear"}
 
 
-@pytest.mark.skipif(not hasattr(ModelErrorConfig(), "sensor_noise"),
+@pytest.mark.skipif(not hasattr(MobileControlScenario().model_error, "sensor_noise"),
                     reason="needs model_error.sensor_noise (being added in main)")
 def test_shipped_mobile_sweep_loads():
     path, sweep = load_sweep("seed000_model_error")
