@@ -55,8 +55,8 @@ def test_overrides_apply_in_order_and_alias_once(tmp_path):
     ("tasks.9.gain=[5, 5]", "--set tasks.9.gain: field 'tasks' has 3 entries; index 9 is out "
                             "of range"),
     ("tasks.0.gian=[5, 5]", "--set tasks.0.gian: field 'tasks[0].gian' is unknown; PlanarTask has"),
-    ("model_error.payload.mass=1", "--set model_error.payload.mass: field 'model_error' is "
-                                   "unknown; PlanarScenario has"),
+    ("model_error.payload.volume=1", "--set model_error.payload.volume: field "
+                                     "'model_error.payload.volume' is unknown; Payload has"),
     ("tasks.x.gain=1", "--set tasks.x.gain: field 'tasks' is a list; 'x' is not an index"),
     ("duration.s=1", "--set duration.s: field 'duration' is a value, it has no field 's'"),
     ("kind=mobile_control", "--set kind: field 'kind' selects the schema"),

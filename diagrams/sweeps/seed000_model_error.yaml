@@ -14,7 +14,6 @@ vary:
   base: [mm_egpm_fuzzy_nn_learning, mm_dls_gpm_tuned]
   model_error.payload.mass: [0.0, 1.0]
   model_error.link_mass_scale: [[1.0, 1.0, 1.0], [1.2, 1.2, 1.2]]
-  # Needs model_error.sensor_noise on the scenarios (in the works).
   model_error.sensor_noise.position_std: [0.0, 0.001]
   model_error.sensor_noise.seed: [0, 1]
 # rms_position_error_late below 1 mm: the task is kept (the exact-model runs

@@ -8,7 +8,6 @@ base: planar_adaptive
 vary:
   controller: [adaptive, nonlinear]
   initial_estimate_scale: [0.25, 0.5, 1.0, 1.5]
-  # Needs model_error on the planar scenarios (in the works).
   model_error.payload.mass: [0.0, 0.5, 1.0]
 # rms_position_error_late (4–8 s) below 2 mm: the task is kept (planar_adaptive,
 # â(0) = 0.5 a, reaches 0.5 mm; Theorem 1 with that fixed estimate 4 mm).
