@@ -36,13 +36,16 @@ from systems.mobile_manipulator import (ARM, NUM_POSITIONS, NUM_REDUCED, PHI, WH
                                         ClosedFormCentreOfMass, ClosedFormKinematics,
                                         MobileManipulatorModel)
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
-                                          build_objectives)
+                                          build_objectives, check_objective_specs)
 from systems.small_linalg import smallest_singular_value
 from systems.support_forces import MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
 
 CONTROLLERS = ("rannc", "dls_gpm")
 NETWORK_INPUTS = ("paper", "normalised")
+# The objectives `objective_model` gives the reference robot what they need for
+# (obstacle_distance needs critical points and obstacles, which it has not).
+ROBOT_OBJECTIVES = ("manipulability", "tip_over", "joint_limits")
 # Names of the rows of x_E: the end-effector position, then one null direction
 # per secondary objective.
 EXTENDED_TASK_ROWS = ("x", "y", "z", "s1", "s2")
@@ -164,6 +167,17 @@ class MobileControlScenario(MobileRun):
         if len(self.objectives) != NUM_REDUCED - 3:
             raise ScenarioError(f"field 'objectives' must list {NUM_REDUCED - 3} objectives "
                                 f"(one per null direction), got {len(self.objectives)}")
+        try:
+            specs = check_objective_specs(self.objectives)
+        except ValueError as e:
+            raise ScenarioError(f"field 'objectives': {e}") from None
+        for k, spec in enumerate(specs):
+            if spec.name not in ROBOT_OBJECTIVES:
+                raise ScenarioError(f"field 'objectives[{k}].name': {spec.name!r} is not "
+                                    f"available on this robot (one of "
+                                    f"{', '.join(ROBOT_OBJECTIVES)})")
+            for name, value in spec.params.items():
+                require_positive(f"objectives[{k}].params.{name}", value)
         require_choice("null_space_continuity", self.null_space_continuity,
                        NULL_SPACE_CONTINUITY)
         require_length("planner_weights", self.planner_weights, len(self.objectives))

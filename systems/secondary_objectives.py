@@ -320,23 +320,32 @@ OBJECTIVES = {
 }
 
 
-def build_objectives(specs, model):
-    """The objectives listed in specs (names or ObjectiveSpec), in that order."""
-    objectives = []
+def check_objective_specs(specs):
+    """The specs (names or ObjectiveSpec) as ObjectiveSpecs, with known names
+    and the parameters their factories take; ValueError naming the first
+    that is not (no model needed: a scenario checks this before building)."""
+    checked = []
     for k, spec in enumerate(specs):
         if isinstance(spec, str):
             spec = ObjectiveSpec(name=spec)
         if spec.name not in OBJECTIVES:
             raise ValueError(f"secondary objective {k + 1}: unknown name {spec.name!r}; "
                              f"expected one of {sorted(OBJECTIVES)}")
-        factory = OBJECTIVES[spec.name]
-        wanted = [p for p in inspect.signature(factory).parameters if p != "model"]
+        wanted = [p for p in inspect.signature(OBJECTIVES[spec.name]).parameters
+                  if p != "model"]
         unknown = sorted(set(spec.params) - set(wanted))
         missing = [p for p in wanted if p not in spec.params]
         if unknown or missing:
             raise ValueError(f"secondary objective {k + 1} ({spec.name!r}): parameters "
                              f"{sorted(spec.params)} do not match the expected {wanted}")
-        objectives.append(factory(model, **spec.params))
+        checked.append(spec)
+    return checked
+
+
+def build_objectives(specs, model):
+    """The objectives listed in specs (names or ObjectiveSpec), in that order."""
+    objectives = [OBJECTIVES[spec.name](model, **spec.params)
+                  for spec in check_objective_specs(specs)]
     return ObjectiveSet(objectives, model.num_reduced)
 
 

@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 
 from diagrams.__main__ import main
 from diagrams.run import KINDS
-from diagrams.scenario_io import ScenarioError, load_scenario, scenario_ids, scenario_path
+from diagrams.scenario_io import (ScenarioError, load_scenario, parse_set, scenario_ids,
+                                  scenario_path)
 
 SCHEMAS = {k: v.schema for k, v in KINDS.items()}
 WRONG_TYPES = ["eight", "", [1, 2], [], {"a": 1}, {}, True, None, 5, 5.5, "1e30"]
@@ -215,3 +216,23 @@ def test_a_read_only_out_folder_stops_before_the_run(tmp_path, capsys):
     assert main(["planar_adaptive", "--no-plots", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert err == f"error: --out: cannot write in {out}: Permission denied"
+
+
+@pytest.mark.parametrize("objectives, message", [
+    ("[{name: manipulability, params: {w1_safe: -0.1}}, {name: tip_over, params: {}}]",
+     "field 'objectives[0].params.w1_safe' must be positive"),
+    ("[{name: manipulability, params: {}}, {name: tip_over, params: {}}]",
+     "field 'objectives': secondary objective 1 ('manipulability'): parameters"),
+    ("[{name: obstacle_distance, params: {d_safe: 0.2}}, {name: tip_over, params: {}}]",
+     "field 'objectives[0].name': 'obstacle_distance' is not available on this robot"),
+])
+def test_objective_parameters_are_checked_before_building(objectives, message, monkeypatch):
+    import diagrams.mobile_control as mobile_control
+
+    def no_build(*args, **kwargs):
+        raise AssertionError("built before the scenario was checked")
+
+    monkeypatch.setattr(mobile_control, "MobileManipulatorModel", no_build)
+    with pytest.raises(ScenarioError, match=re.escape(message)):
+        load_scenario("mm_egpm_fuzzy_nn", {k: v.schema for k, v in KINDS.items()},
+                      overrides=[parse_set(f"objectives={objectives}")])
