@@ -1,7 +1,7 @@
 """The planar closed loop three ways: the project (Drake), MuJoCo, and a plain
 numpy + scipy script, timed in the same interleaved run.
 
-    python benchmarks/bench_peers.py [--repeats 3] [--skip-numpy]
+    python benchmarks/bench_peers.py [--repeats 5] [--skip-numpy]
 
 The closed loop is scenario `planar_adaptive` (the 4-link arm of
 systems.planar_arm.PAPER_ARM, its gains and three tasks, the adaptive
@@ -9,10 +9,12 @@ controller of Theorem 2 with a_hat(0) = 0.5 a, 8 s). Every implementation runs
 the same discrete controller: every 1 ms, at t_k = k h, the resolver and the
 control law read the plant state x(t_k), the torque tau_k is held (zero-order
 hold) over [t_k, t_k + h) and a_hat is advanced by explicit Euler. The peers
-call the project's own kernels (systems.multipriority_resolver.TaskResolution,
-the numba step the resolver's LeafSystem calls; PlanarRegressor; the numba
-multipriority_control_step the controller's LeafSystem calls), so the three
-differ only in the plant and its integration:
+call the project's own kernels with the arguments the LeafSystems pass
+(systems.multipriority_resolver.TaskResolution, the plain function object
+MultiPriorityResolver calls, with its numba kernels; PlanarRegressor and the
+numba multipriority_control_step that MultiPriorityController calls, the
+Lyapunov monitor V included), so the three differ in the plant, its
+integration, and the framework around the controller:
 
 - Drake: the project's diagram (diagrams.planar.BuildPlanarDiagram, run by
   diagrams.simulate.simulate): MultibodyPlant from urdf/planar_4dof.urdf,
@@ -20,11 +22,12 @@ differ only in the plant and its integration:
   always has (signal loggers every 10 ms and every control step, the
   divergence monitor and the singularity check every 10 ms).
 - MuJoCo: an MJCF written below from the same link data, RK4 at 1 ms (one
-  step per control period), the controller in a Python loop.
+  step per control period), the controller in a Python loop that also copies
+  q into a preallocated array every period (no monitor, no other logging).
 - numpy + scipy: M(q) q'' + C(q, q') q' + F q' = tau written here from the link
   data (the Lagrangian in absolute link angles, independent of the project's
-  regressor and of Drake), scipy.integrate.solve_ivp (RK45) over each 1 ms
-  period.
+  regressor and of Drake), scipy.integrate.solve_ivp (RK45, rtol 1e-10,
+  atol 1e-12) over each 1 ms period, the same loop and q record as MuJoCo's.
 
 Wall time is the simulation loop only, after one warm-up run of each (numba
 kernels loaded or compiled, MuJoCo and scipy imported): for Drake the
@@ -59,7 +62,7 @@ from diagrams.scenario_io import load_scenario
 from diagrams.simulate import simulate, versions
 from diagrams.uncertainty import ModelErrorConfig
 from systems.multipriority_controller import multipriority_control_step
-from systems.multipriority_resolver import TaskResolution, resolve_recursive, resolve_chiaverini
+from systems.multipriority_resolver import _RESOLVERS, TaskResolution  # the LeafSystem's table
 from systems.planar_arm import (PAPER_ARM, PlanarRegressor, PlanarTaskKinematics,
                                 end_effector_position, lumped_parameters)
 from systems.task_trajectories import TaskReferences
@@ -74,7 +77,6 @@ CHECK_TIMES = (1.0, 4.0, 8.0)
 TIGHT_DRAKE = SimulatorConfig(integration_scheme="runge_kutta5", accuracy=1e-12)
 # solve_ivp tolerances of the numpy + scipy peer (relative, absolute).
 SCIPY_RTOL, SCIPY_ATOL = 1e-10, 1e-12
-RESOLVERS = {"recursive": resolve_recursive, "chiaverini": resolve_chiaverini}
 MUJOCO_MISSING = ("MuJoCo is not installed; it is in the project's bench extra: "
                   "python3 -m pip install -e \".[bench]\" (or python3 -m pip install mujoco)")
 
@@ -110,7 +112,7 @@ class Controller:
         kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in tasks], PAPER_ARM.lengths)
         gain = np.concatenate([np.broadcast_to(np.asarray(t.gain, float), (m,))
                                for t, m in zip(tasks, dims)])
-        self.resolution = TaskResolution(kinematics, RESOLVERS[scenario.resolver], dims, gain)
+        self.resolution = TaskResolution(kinematics, _RESOLVERS[scenario.resolver], dims, gain)
         self.damping_sq = np.square([t.damping for t in tasks])
         self.damping_start = np.array([t.damping_start_time for t in tasks])
         self.regressor = PlanarRegressor(PAPER_ARM.lengths)
@@ -193,16 +195,46 @@ def planar_arm_mjcf(arm=PAPER_ARM, timestep=0.001):
             f'<actuator>{motors}</actuator></mujoco>')
 
 
-def run_mujoco(scenario):
-    """The closed loop in MuJoCo: one mj_step (RK4, 1 ms) per control period
-    with ctrl = tau_k held. Returns (wall time of the loop, s; errors at
-    CHECK_TIMES)."""
+def make_mujoco(scenario):
+    """(MjModel, MjData) of the arm at the scenario's initial state."""
     import mujoco
 
     model = mujoco.MjModel.from_xml_string(planar_arm_mjcf(timestep=scenario.control_period))
     data = mujoco.MjData(model)
     data.qpos[:] = scenario.q0
     data.qvel[:] = scenario.v0
+    return model, data
+
+
+def mujoco_step_us(scenario, steps=8000):
+    """µs of one mj_step alone (RK4, zero torque): MuJoCo's share of its loop."""
+    import mujoco
+
+    model, data = make_mujoco(scenario)
+    start = time.perf_counter()
+    for _ in range(steps):
+        mujoco.mj_step(model, data)
+    return 1e6 * (time.perf_counter() - start) / steps
+
+
+def controller_call_us(scenario, steps=8000):
+    """µs of one Controller call (the project's kernels from Python) at the
+    initial state: the controller's share of each peer's loop."""
+    controller = Controller(scenario)
+    q, qd = np.array(scenario.q0, float), np.array(scenario.v0, float)
+    start = time.perf_counter()
+    for k in range(steps):
+        controller(k * controller.h, q, qd)
+    return 1e6 * (time.perf_counter() - start) / steps
+
+
+def run_mujoco(scenario):
+    """The closed loop in MuJoCo: one mj_step (RK4, 1 ms) per control period
+    with ctrl = tau_k held. Returns (wall time of the loop, s; errors at
+    CHECK_TIMES)."""
+    import mujoco
+
+    model, data = make_mujoco(scenario)
     controller = Controller(scenario)
     h = scenario.control_period
     steps = round(scenario.duration / h)
@@ -342,10 +374,10 @@ def agreement_table(errors, tight, config):
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--repeats", type=int, default=3,
-                        help="interleaved rounds (Drake, MuJoCo, numpy) timed; default 3")
+    parser.add_argument("--repeats", type=int, default=5,
+                        help="interleaved rounds (Drake, MuJoCo, numpy) timed; default 5")
     parser.add_argument("--skip-numpy", action="store_true",
-                        help="leave out the numpy + scipy peer (about 10 s a run)")
+                        help="leave out the numpy + scipy peer (about 5 s a run)")
     args = parser.parse_args()
     try:
         import mujoco
@@ -388,6 +420,9 @@ def main():
         if name != "Drake":
             ratios = [d / p for d, p in zip(rtf["Drake"], rtf[name])]
             print(f"Drake / {name} real-time factor, per round: {spread(ratios)}")
+    print(f"\nparts of a peer's control period, after the rounds: one controller call "
+          f"(the project's kernels from Python) {controller_call_us(scenario):.0f} µs, one "
+          f"mj_step (RK4) {mujoco_step_us(scenario):.0f} µs")
     if failed:
         sys.exit(1)
 
