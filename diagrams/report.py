@@ -4,6 +4,7 @@ Each paper gets a metrics table and, per paper figure, a sentence saying what
 the paper shows and what this project measured, computed from the results.
 """
 
+import math
 import os
 from pathlib import Path
 
@@ -41,6 +42,10 @@ def _fmt(values):
     return " / ".join(f"{v:.1e}" for v in values)
 
 
+def _num(value, fmt):
+    return "—" if value is None or value != value else format(value, fmt)
+
+
 def _planar_section(results, undamped):
     m = {name: _planar_metrics(*results[name]) for name in results}
     lines = [f"## {PLANAR_PAPER}", "",
@@ -52,8 +57,9 @@ def _planar_section(results, undamped):
         s = results[name][1]["metrics"]  # every control step
         lines.append(f"| {name} | {'yes' if k['completed'] else 'no'} | {k['rtf']:.1f} | "
                      f"{_fmt(k['e0'])} | {_fmt(k['e8'])} | {_fmt(k['e_end'])} | "
-                     f"{k['V_rise']:.1e} | {s['rms_position_error_late']:.2e} | "
-                     f"{s['peak_torque']:.1f} | {s['torque_chatter']:.3g} |")
+                     f"{k['V_rise']:.1e} | {_num(s.get('rms_position_error_late'), '.2e')} | "
+                     f"{_num(s.get('peak_torque'), '.1f')} | "
+                     f"{_num(s.get('torque_chatter'), '.3g')} |")
     lines.append("")
     n, u, a, d = (m.get(s) for s in PLANAR_SCENARIOS)
     claims = []
@@ -116,10 +122,6 @@ COMPARISONS = [("mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned", "exact model"),
 WHEELS = ("left", "right", "castor")
 
 
-def _num(value, fmt):
-    return "—" if value is None or value != value else format(value, fmt)
-
-
 def _mobile_row(name, meta):
     k = meta["metrics"]
     events = "; ".join(ev["message"] for ev in meta["events"]) or "none"
@@ -153,7 +155,7 @@ def comparison_sentences(rannc, dls, condition):
             else:
                 lines.append(f"{name} stops at {m['simulated_time']:.2f} s "
                              f"({'; '.join(e['message'] for e in m['events'])}; RMS error "
-                             f"{k['rms_position_error']:.3g} m until then)")
+                             f"{k.get('rms_position_error', math.nan):.3g} m until then)")
         return [f"With {condition}: " + "; ".join(lines) + "."]
     track = "RANNC" if r["rms_position_error"] < d["rms_position_error"] else "DLS"
     late = "RANNC" if r["rms_position_error_late"] < d["rms_position_error_late"] else "DLS"

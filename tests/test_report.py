@@ -28,3 +28,10 @@ def test_a_run_that_stops_is_said_to_stop_with_its_event():
     (line,) = comparison_sentences(run(True, 0.003, 6e-4, -9000.0, 9.0), stopped, "model error")
     assert "RANNC completes the 20 s run" in line and "DLS stops at 1.70 s" in line
     assert "castor wheel lifts off" in line
+
+
+def test_a_run_stopped_before_its_first_step_still_gets_a_sentence():
+    at_start = {"completed": False, "simulated_time": 0.0, "metrics": {"control_steps": 0},
+                "events": [{"message": "at t = 0.0000 s: castor wheel lifts off"}]}
+    (line,) = comparison_sentences(run(True, 0.003, 6e-4, -9000.0, 9.0), at_start, "model error")
+    assert "DLS stops at 0.00 s" in line and "RMS error nan m" in line
