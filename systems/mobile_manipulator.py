@@ -41,6 +41,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from systems.model_error import AddModelsWithError
+from systems.rigid_body_tree import joint_damping
 from systems.small_linalg import matmul_into
 
 URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "mobile_manipulator.urdf"
@@ -316,17 +317,6 @@ def reduce_dynamics(M, bias, gravity, damping, S_bar, Sd_qdot, v, M_bar, V_bar_q
             s2 -= S_bar[i, a] * gravity[i]
         V_bar_qdot[a] = s1
         G_bar[a] = s2
-
-
-def joint_damping(plant):
-    """The plant's default joint damping as a diagonal over its velocities (N m s)."""
-    d = np.zeros(plant.num_velocities())
-    for index in plant.GetJointIndices():
-        joint = plant.get_joint(index)
-        if joint.num_velocities():
-            d[joint.velocity_start():joint.velocity_start() + joint.num_velocities()] = \
-                joint.default_damping_vector()
-    return d
 
 
 @njit(cache=True)

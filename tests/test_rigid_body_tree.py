@@ -35,7 +35,7 @@ def mobile_plant():
 
 def mixed_chain():
     """World → prismatic (tilted frame) → revolute → prismatic → revolute, with
-    off-axis centres of mass and full inertias."""
+    off-axis centres of mass, full inertias and joint damping."""
     plant = MultibodyPlant(0.0)
     parent = plant.world_body()
     for i, (Joint, axis) in enumerate([(PrismaticJoint, [0.0, 0.6, 0.8]),
@@ -48,7 +48,8 @@ def mixed_chain():
         body = plant.AddRigidBody(f"body{i}", inertia)
         X_PF = RigidTransform(RollPitchYaw(0.3 * i, -0.2, 0.1 * i), [0.2, -0.1 * i, 0.3])
         frame = plant.AddFrame(FixedOffsetFrame(f"F{i}", parent.body_frame(), X_PF))
-        plant.AddJoint(Joint(f"joint{i}", frame, body.body_frame(), axis))
+        joint = plant.AddJoint(Joint(f"joint{i}", frame, body.body_frame(), axis))
+        joint.set_default_damping(0.2 + 0.1 * i)
         parent = body
     plant.Finalize()
     return plant
