@@ -157,7 +157,8 @@ class TreeModel:
         """The plant's θ (10 n + n): per link, in velocity order, [m, m c_x,
         m c_y, m c_z, I_xx, I_xy, I_xz, I_yy, I_yz, I_zz] (kg, kg m, kg m²),
         c the centre of mass and I the rotational inertia about the link
-        frame's origin, both in the link frame (I_xy the matrix entry, i.e.
+        frame's origin, both in the link frame (the joint's child body frame,
+        welded bodies lumped in; I_xy the matrix entry, i.e.
         −∫ x y dm); then the joints' viscous damping (N m s or N s/m).
         Zero for links that carry no body."""
         theta = np.zeros(self.num_parameters)
