@@ -22,6 +22,7 @@ from diagrams.metrics import StepLogs
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRun,
                              mobile_info, mobile_loggers, mobile_step_ports, plot_mobile_open_loop)
 from diagrams.plots import mark_events, save_figure
+from diagrams.roles import DLS_GPM_ROLES, MOBILE_ROLES, RoleError, check_role, present_outputs
 from diagrams.scenario_io import (ScenarioError, require_at_most, require_choice,
                                   require_length, require_nonnegative, require_positive)
 from diagrams.simulate import MakeSingularityCheck
@@ -35,8 +36,9 @@ from systems.fuzzy_self_motion_planner import DISTRIBUTIONS, FuzzySelfMotionPlan
 from systems.mobile_manipulator import (ARM, NUM_POSITIONS, NUM_REDUCED, PHI, WHEELS,
                                         ClosedFormCentreOfMass, ClosedFormKinematics,
                                         MobileManipulatorModel)
-from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
-                                          build_objectives, check_objective_specs)
+from systems.secondary_objectives import (ObjectiveModel, ObjectiveSet, ObjectiveSpec,
+                                          SecondaryObjectives, build_objectives,
+                                          check_objective_specs)
 from systems.small_linalg import smallest_singular_value
 from systems.support_forces import MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
@@ -249,9 +251,70 @@ def objective_model(model, kinematics):
         tip_over_value=tip_over_objective, tip_over_gradient=quasi_static.tip_over_gradient)
 
 
-def BuildMobileControlDiagram(scenario, meshcat=None):
+def role_sizes(scenario):
+    """The symbols of diagrams.roles.MOBILE_ROLES (DLS_GPM_ROLES) for this
+    scenario: nx plant state entries, n reduced speeds, m end-effector rows,
+    n_s secondary objectives, n_c support forces."""
+    return {"nx": 2 * NUM_POSITIONS, "n": NUM_REDUCED, "m": 3,
+            "n_s": len(scenario.objectives), "n_c": 3}
+
+
+def MakeObjectiveSet(scenario, objectives=None):
+    """The secondary objectives as an ObjectiveSet for SecondaryObjectives,
+    in EGPM priority order (one null direction each).
+
+    Args:
+        scenario: a MobileControlScenario (its robot; its objectives by default).
+        objectives: entries that are a name or an ObjectiveSpec (built for
+            the scenario's robot) or an objective object (used as given:
+            ``name``, ``needs_support_forces``, ``__call__(ζ, N) → (w,
+            ∂w/∂q (n,))`` with the gradient over the reduced speeds q̇ and
+            ``margin(ζ, w, N) → u ∈ [0, 1]``, 1 safe; see
+            systems.secondary_objectives). Default: the scenario's list.
+    Raises:
+        ScenarioError naming the objectives field for a spec that cannot be built.
+    """
+    params = scenario.robot.parameters()
+    robot = objective_model(MobileManipulatorModel(params), ClosedFormKinematics(params))
+    built = []
+    for entry in scenario.objectives if objectives is None else objectives:
+        if isinstance(entry, (str, ObjectiveSpec)):
+            try:
+                entry, = build_objectives([entry], robot).objectives
+            except ValueError as e:
+                raise ScenarioError(f"field 'objectives': {e}") from None
+        built.append(entry)
+    return ObjectiveSet(built, NUM_REDUCED)
+
+
+def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
+                              planner=None, controller=None, objectives=None):
     """Wires the scenario's controller to the plant, wheel constraints and
-    support forces, with the objectives, errors and constraint residual logged."""
+    support forces, with the objectives, errors and constraint residual logged.
+
+    Args:
+        scenario: a validated MobileControlScenario.
+        meshcat: a pydrake Meshcat to show the run in, or None.
+        trajectory, resolver, planner, controller, objectives: systems used
+            instead of the ones the scenario names, each with the ports of its
+            role in diagrams.roles.MOBILE_ROLES (controller: rannc) or
+            DLS_GPM_ROLES (controller: dls_gpm, which has no planner or
+            resolver), checked here (RoleError). A SecondaryObjectives over
+            MakeObjectiveSet(scenario, [...]) puts objectives of one's own in.
+    Returns:
+        a MobileDiagram for diagrams.simulate.simulate.
+    """
+    roles = MOBILE_ROLES if scenario.controller == "rannc" else DLS_GPM_ROLES
+    given = {"trajectory": trajectory, "resolver": resolver, "planner": planner,
+             "controller": controller, "objectives": objectives}
+    sizes = role_sizes(scenario)
+    for role, system in given.items():
+        if system is None:
+            continue
+        if role not in roles:
+            raise RoleError(f"{role}: controller {scenario.controller!r} has no {role} role "
+                            f"(roles: {', '.join(roles)})")
+        check_role(roles[role], system, sizes)
     builder = DiagramBuilder()
     plant, wheels, support, params, visualizer = AddMobilePlant(
         builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat,
@@ -264,9 +327,12 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
     kinematics = ClosedFormKinematics(params)
     h = scenario.control_period
     p = scenario.path
-    trajectory = builder.AddNamedSystem("end_effector_trajectory", EndEffectorTrajectory(
-        p0=tuple(p.start), speed=p.speed, amplitude_y=p.amplitude_y, rate_y=p.rate_y,
-        amplitude_z=p.amplitude_z, rate_z=p.rate_z))
+    if trajectory is None:
+        trajectory = builder.AddNamedSystem("end_effector_trajectory", EndEffectorTrajectory(
+            p0=tuple(p.start), speed=p.speed, amplitude_y=p.amplitude_y, rate_y=p.rate_y,
+            amplitude_z=p.amplitude_z, rate_z=p.rate_z))
+    else:
+        trajectory = builder.AddSystem(trajectory)
     if meshcat is not None:
         t = np.arange(0.0, scenario.duration, scenario.log_period)
         start, rates = np.asarray(p.start), (p.speed, p.amplitude_y, p.amplitude_z)
@@ -277,12 +343,15 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
             meshcat, "actual", lambda x: kinematics(x[:plant.num_positions()])[0],
             plant.num_positions() + plant.num_velocities()))
         builder.Connect(state, trail.get_input_port())
-    try:
-        objective_set = build_objectives(scenario.objectives, objective_model(model, kinematics))
-    except ValueError as e:
-        raise ScenarioError(f"field 'objectives': {e}") from None
-    objectives = builder.AddNamedSystem("secondary_objectives", SecondaryObjectives(
-        objective_set, plant.num_positions(), plant.num_velocities()))
+    if objectives is None:
+        objective_set = MakeObjectiveSet(scenario)
+        objective_names = objective_set.names
+        objectives = builder.AddNamedSystem("secondary_objectives", SecondaryObjectives(
+            objective_set, plant.num_positions(), plant.num_velocities()))
+    else:
+        objective_names = getattr(objectives, "objective_names",
+                                  [f"objective_{i + 1}" for i in range(sizes["n_s"])])
+        objectives = builder.AddSystem(objectives)
     builder.Connect(measured, objectives.GetInputPort("plant_state"))
     builder.Connect(support.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
@@ -300,18 +369,24 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         select = builder.AddNamedSystem("reduced_speeds", MatrixGain(speeds))
         builder.Connect(measured, select.get_input_port())
         limits = scenario.self_motion_speed_scale * np.asarray(params.speed_limits, float)
-        planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
-            scenario.planner_weights, -limits, limits,
-            distribution=scenario.planner_distribution))
+        if planner is None:
+            planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
+                scenario.planner_weights, -limits, limits,
+                distribution=scenario.planner_distribution))
+        else:
+            planner = builder.AddSystem(planner)
         builder.Connect(objectives.GetOutputPort("safety_margins"),
                         planner.GetInputPort("safety_margins"))
         builder.Connect(objectives.GetOutputPort("objective_gradients"),
                         planner.GetInputPort("objective_gradients"))
         builder.Connect(select.get_output_port(), planner.GetInputPort("joint_speeds"))
-        resolver = builder.AddNamedSystem("egpm_resolver", EgpmResolver(
-            kinematics, [1] * len(scenario.objectives), plant.num_positions(),
-            plant.num_velocities(), REDUCED_SPEEDS, h, scenario.null_space_continuity,
-            xddot_sd_filter_time_constant=scenario.xddot_sd_filter_time_constant))
+        if resolver is None:
+            resolver = builder.AddNamedSystem("egpm_resolver", EgpmResolver(
+                kinematics, [1] * len(scenario.objectives), plant.num_positions(),
+                plant.num_velocities(), REDUCED_SPEEDS, h, scenario.null_space_continuity,
+                xddot_sd_filter_time_constant=scenario.xddot_sd_filter_time_constant))
+        else:
+            resolver = builder.AddSystem(resolver)
         builder.Connect(measured, resolver.GetInputPort("plant_state"))
         for name in ("x_d", "xdot_d", "xddot_d"):
             builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
@@ -323,10 +398,13 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
         inputs = None if g.inputs == "paper" else NetworkInputs.normalised(
             plant.num_positions(), REDUCED_SPEEDS, [PHI], range(ARM.start, ARM.stop),
             params.speed_limits, g.velocity_scale, g.acceleration_scale)
-        controller = builder.AddNamedSystem("rannc", AdaptiveNeuralController(
-            plant.num_positions(), REDUCED_SPEEDS, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
-            g.gamma, g.weight_scale, g.seed, h, boundary_layer=g.boundary_layer,
-            adapt=g.adapt, inputs=inputs))
+        if controller is None:
+            controller = builder.AddNamedSystem("rannc", AdaptiveNeuralController(
+                plant.num_positions(), REDUCED_SPEEDS, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
+                g.gamma, g.weight_scale, g.seed, h, boundary_layer=g.boundary_layer,
+                adapt=g.adapt, inputs=inputs))
+        else:
+            controller = builder.AddSystem(controller)
         builder.Connect(measured, controller.GetInputPort("plant_state"))
         for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
             builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
@@ -335,24 +413,26 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
             plant, effective_gains(g.K_P, g.K, g.boundary_layer), h,
             scenario.loop_margin_check_period))
         extra_logs = {
-            "null_basis": resolver.GetOutputPort("null_basis"),
+            **present_outputs(roles["resolver"], resolver),
             "x_E": resolver.GetOutputPort("x_E"),
             "x_Ed": resolver.GetOutputPort("x_Ed"),
             "self_motion_velocities": planner.GetOutputPort("self_motion_velocities"),
-            "rule_activations": planner.GetOutputPort("rule_activations"),
-            "network_output": controller.GetOutputPort("network_output"),
+            **present_outputs(roles["planner"], planner),
+            **present_outputs(roles["controller"], controller),
         }
     else:
         from systems.dls_gpm_controller import DlsGpmController
         d = scenario.dls
-        controller = builder.AddNamedSystem("dls_gpm", DlsGpmController(
-            MobileManipulatorModel(params), alpha=d.alpha, K_D=d.K_D, K_P=d.K_P,
-            delta=d.delta, lambda_max=d.lambda_max, K_N=d.K_N, control_period=h))
+        if controller is None:
+            controller = builder.AddNamedSystem("dls_gpm", DlsGpmController(
+                MobileManipulatorModel(params), alpha=d.alpha, K_D=d.K_D, K_P=d.K_P,
+                delta=d.delta, lambda_max=d.lambda_max, K_N=d.K_N, control_period=h))
+        else:
+            controller = builder.AddSystem(controller)
         builder.Connect(measured, controller.GetInputPort("plant_state"))
         for name in ("x_d", "xdot_d", "xddot_d"):
             builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
-        extra_logs = {"qdot_dls": controller.GetOutputPort("qdot_dls"),
-                      "damping_factor": controller.GetOutputPort("damping_factor")}
+        extra_logs = present_outputs(roles["controller"], controller)
     actuation = controller.GetOutputPort("actuation")
     ConnectActuation(builder, AppliedActuation(builder, actuation, scenario.model_error, h),
                      plant, wheels)
@@ -379,7 +459,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None):
     diagram = builder.Build()
     diagram.set_name(f"mobile_{scenario.controller}")
     info = mobile_info(plant, params)
-    info["objective_names"] = [spec.name for spec in scenario.objectives]
+    info["objective_names"] = list(objective_names)
     info["task_error_meaning"] = "end-effector position error x - x_d (m)"
     if scenario.singularity_threshold > 0.0:
         checks.append(MakeSingularityCheck(plant, lambda zeta: kinematics(zeta)[1],

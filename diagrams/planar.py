@@ -15,6 +15,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
+from diagrams.roles import PLANAR_ROLES, check_role, present_outputs
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive, require_run_fields)
 from diagrams.simulate import MakeSingularityCheck
@@ -218,18 +219,66 @@ class PlanarDiagram:
     step_loggers: dict = dc.field(default_factory=dict)  # diagrams.metrics signals, every step
 
 
-def BuildPlanarDiagram(scenario, meshcat=None):
-    """Wires trajectories, resolver, controller and the 4-DOF plant; with a
-    Meshcat, also a SceneGraph and a recording MeshcatVisualizer, and the
-    desired end-effector path drawn."""
-    builder = DiagramBuilder()
-    if meshcat is None:
-        plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    else:
+def role_sizes(scenario):
+    """The symbols of diagrams.roles.PLANAR_ROLES for this scenario: n joints,
+    m main-task rows, k task rows in all, p model parameters."""
+    n = PAPER_ARM.num_links
+    dims = [t.dim for t in scenario.tasks]
+    return {"n": n, "m": dims[0], "k": sum(dims), "p": 5 * n - 2}
+
+
+def AddPlanarPlant(builder, scenario, with_scene_graph=False):
+    """Adds the paper's 4-DOF arm (with the scenario's model_error) to
+    `builder` as a finalized continuous MultibodyPlant named "planar_4dof":
+    state [q (rad); q̇ (rad/s)], actuation the joint torques (N m).
+
+    Returns (plant, scene_graph), scene_graph None unless with_scene_graph
+    (a SceneGraph is then built too, for visualization)."""
+    scene_graph = None
+    if with_scene_graph:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    else:
+        plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
     plant.set_name("planar_4dof")
     AddPlanarArm(plant, scenario.model_error.plant_error(len(LINK_NAMES)))
     plant.Finalize()
+    return plant, scene_graph
+
+
+def MakePlanarController(scenario):
+    """The scenario's MultiPriorityController: Theorem 1 or 2 (scenario.controller)
+    with its gains, sampled every control_period s; ports as
+    diagrams.roles.PLANAR_ROLES["controller"]."""
+    dims = [t.dim for t in scenario.tasks]
+    a_true = lumped_parameters(PAPER_ARM)
+    return MultiPriorityController(
+        PlanarRegressor(PAPER_ARM.lengths), a_true, scenario.initial_estimate_scale * a_true,
+        scenario.K, scenario.k1, scenario.Gamma, dims[0], scenario.control_period,
+        mode=scenario.controller)
+
+
+def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
+                       controller=None):
+    """Wires trajectories, resolver, controller and the 4-DOF plant; with a
+    Meshcat, also a SceneGraph and a recording MeshcatVisualizer, and the
+    desired end-effector path drawn.
+
+    Args:
+        scenario: a validated PlanarScenario.
+        meshcat: a pydrake Meshcat to show the run in, or None.
+        trajectory, resolver, controller: systems used instead of the ones
+            the scenario names, each with the ports of its role in
+            diagrams.roles.PLANAR_ROLES (checked here: RoleError).
+    Returns:
+        a PlanarDiagram for diagrams.simulate.simulate.
+    """
+    given = {"trajectory": trajectory, "resolver": resolver, "controller": controller}
+    sizes = role_sizes(scenario)
+    for role, system in given.items():
+        if system is not None:
+            check_role(PLANAR_ROLES[role], system, sizes)
+    builder = DiagramBuilder()
+    plant, scene_graph = AddPlanarPlant(builder, scenario, with_scene_graph=meshcat is not None)
     n = plant.num_velocities()
 
     tasks = scenario.tasks
@@ -238,21 +287,30 @@ def BuildPlanarDiagram(scenario, meshcat=None):
     references = TaskReferences(dims, [t.reference_offset for t in tasks],
                                 [t.reference_radius for t in tasks],
                                 [t.reference_rate for t in tasks])
-    trajectories = builder.AddNamedSystem("task_trajectories", TaskTrajectories(references))
-    resolver = builder.AddNamedSystem("multipriority_resolver", MultiPriorityResolver(
-        kinematics, dims, [t.gain for t in tasks], n,
-        damping=[t.damping for t in tasks],
-        damping_start_times=[t.damping_start_time for t in tasks],
-        method=scenario.resolver))
+    if trajectory is None:
+        trajectory = builder.AddNamedSystem("task_trajectories", TaskTrajectories(references))
+    else:
+        trajectory = builder.AddSystem(trajectory)
+    if resolver is None:
+        resolver = builder.AddNamedSystem("multipriority_resolver", MultiPriorityResolver(
+            kinematics, dims, [t.gain for t in tasks], n,
+            damping=[t.damping for t in tasks],
+            damping_start_times=[t.damping_start_time for t in tasks],
+            method=scenario.resolver))
+    else:
+        resolver = builder.AddSystem(resolver)
+    if controller is None:
+        controller = builder.AddNamedSystem(f"{scenario.controller}_controller",
+                                            MakePlanarController(scenario))
+        logged_outputs = ["lyapunov"] + (["a_hat"] if scenario.controller == "adaptive" else [])
+    else:
+        controller = builder.AddSystem(controller)
+        logged_outputs = list(present_outputs(PLANAR_ROLES["controller"], controller))
     a_true = lumped_parameters(PAPER_ARM)
-    controller = builder.AddNamedSystem(f"{scenario.controller}_controller", MultiPriorityController(
-        PlanarRegressor(PAPER_ARM.lengths), a_true, scenario.initial_estimate_scale * a_true,
-        scenario.K, scenario.k1, scenario.Gamma, dims[0], scenario.control_period,
-        mode=scenario.controller))
 
     state = plant.get_state_output_port()
     for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(trajectories.GetOutputPort(name), resolver.GetInputPort(name))
+        builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
     measured = MeasuredState(builder, plant, scenario.model_error, scenario.control_period,
                              scenario.duration)
     builder.Connect(measured, resolver.GetInputPort("plant_state"))
@@ -268,13 +326,12 @@ def BuildPlanarDiagram(scenario, meshcat=None):
         "state": LogVectorOutput(state, builder, period),
         "tau": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
         "task_error": LogVectorOutput(resolver.GetOutputPort("task_error"), builder, period),
-        "x_d": LogVectorOutput(trajectories.GetOutputPort("x_d"), builder, period),
+        "x_d": LogVectorOutput(trajectory.GetOutputPort("x_d"), builder, period),
         "qdot_r": LogVectorOutput(resolver.GetOutputPort("qdot_r"), builder, period),
         "qddot_r": LogVectorOutput(resolver.GetOutputPort("qddot_r"), builder, period),
-        "lyapunov": LogVectorOutput(controller.GetOutputPort("lyapunov"), builder, period),
     }
-    if scenario.controller == "adaptive":
-        loggers["a_hat"] = LogVectorOutput(controller.GetOutputPort("a_hat"), builder, period)
+    for name in logged_outputs:
+        loggers[name] = LogVectorOutput(controller.GetOutputPort(name), builder, period)
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
     step_loggers = StepLogs(builder, {

@@ -56,11 +56,12 @@ def plot_planar(arrays, meta, out_dir, stem):
     ax.legend(ncol=4), ax.grid(alpha=0.3)
     paths.append(save_figure(fig, out_dir / f"{stem}_torques.png"))
 
-    fig, ax = plt.subplots(figsize=(6, 3.2))
-    ax.semilogy(t, np.maximum(arrays["lyapunov"][:, 0], 1e-300))
-    ax.set(xlabel="t (s)", ylabel="V", title=f"{stem}: Lyapunov function")
-    ax.grid(alpha=0.3, which="both")
-    paths.append(save_figure(fig, out_dir / f"{stem}_lyapunov.png"))
+    if "lyapunov" in arrays:  # a controller given from a script may have no V
+        fig, ax = plt.subplots(figsize=(6, 3.2))
+        ax.semilogy(t, np.maximum(arrays["lyapunov"][:, 0], 1e-300))
+        ax.set(xlabel="t (s)", ylabel="V", title=f"{stem}: Lyapunov function")
+        ax.grid(alpha=0.3, which="both")
+        paths.append(save_figure(fig, out_dir / f"{stem}_lyapunov.png"))
 
     if "a_hat" in arrays:
         a_hat, a_true = arrays["a_hat"], arrays["a_true"]

@@ -416,6 +416,8 @@ class SecondaryObjectives(LeafSystem):
     def __init__(self, objectives, num_positions, num_velocities=None, num_supports=3):
         super().__init__()
         self._objectives = objectives
+        # The objectives' names, in order (the results file's objective_names).
+        self.objective_names = list(objectives.names)
         nv = num_positions if num_velocities is None else num_velocities
         self._nq = int(num_positions)
         n_s, n = len(objectives), objectives.num_reduced
