@@ -1,0 +1,164 @@
+"""The examples/ scripts, each run for a short time (EXAMPLES_DURATION), and
+what each promises; the role checks of diagrams.roles."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import LeafSystem
+
+from diagrams.mobile_control import BuildMobileControlDiagram
+from diagrams.mobile_control import role_sizes as mobile_role_sizes
+from diagrams.planar import BuildPlanarDiagram, role_sizes
+from diagrams.roles import DLS_GPM_ROLES, MOBILE_ROLES, PLANAR_ROLES, RoleError, check_role
+from diagrams.run import SCHEMAS
+from diagrams.scenario_io import load_scenario
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+DURATION = "1.0"  # s simulated per run
+
+
+def load_example(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture
+def short(monkeypatch):
+    monkeypatch.setenv("EXAMPLES_DURATION", DURATION)
+
+
+def test_planar_basic_writes_results_and_figure(short, tmp_path):
+    arrays, meta = load_example("planar_basic").main(["--out", str(tmp_path)])
+    assert meta["completed"] and arrays["t"][-1] == pytest.approx(float(DURATION))
+    assert (tmp_path / "planar_adaptive.npz").is_file()
+    assert (tmp_path / "planar_adaptive_task_errors.png").stat().st_size > 0
+
+
+def test_custom_controller_tracks(short, tmp_path):
+    runs = load_example("planar_custom_controller").main(["--out", str(tmp_path)])
+    ours = runs["computed torque"]
+    e = np.linalg.norm(ours["task_error"][:, :2], axis=1)
+    # The resolver asks for ė1 = −Λ e1 (Λ = 5/s) and computed torque on the
+    # exact model gives it, so after 1 s e1 is within 1.5 × e^{−5} of e1(0) ...
+    assert e[-1] < 1.5 * np.exp(-5.0 * ours["t"][-1]) * e[0]
+    # ... which Theorem 2 from â(0) = 0.5 a does not reach that soon.
+    theorem2 = np.linalg.norm(runs["Theorem 2 (adaptive)"]["task_error"][-1, :2])
+    assert e[-1] < theorem2
+    assert "lyapunov" not in ours and "a_hat" not in ours  # ours has no such outputs
+    assert (tmp_path / "planar_custom_controller.png").stat().st_size > 0
+
+
+def test_custom_objective_is_in_the_stack_and_kept(short, tmp_path):
+    example = load_example("mobile_custom_objective")
+    arrays, meta, _ = example.main(["--out", str(tmp_path)])
+    assert meta["completed"]
+    names = meta["info"]["objective_names"]
+    assert names == ["manipulability", "wall_distance"]
+    logged = arrays["objectives"][:, 1]
+    # The logged objective is the castor's distance to the wall, recomputed
+    # here from the logged pose: y_C = y_P + a sin φ, a the castor's x in P.
+    _, scenario = load_scenario("mm_egpm_fuzzy_nn_learning", SCHEMAS)
+    a = scenario.robot.parameters().contact_points[2, 0]
+    q = arrays["q"]
+    np.testing.assert_allclose(logged, example.WALL_Y - q[:, 1] - a * np.sin(q[:, 2]),
+                               atol=1e-12)
+    assert logged.min() > example.THRESHOLD
+    u = arrays["safety_margins"]
+    assert np.all((0.0 <= u) & (u <= 1.0))
+
+
+def test_redraw_figure_from_a_results_file(short, tmp_path):
+    load_example("planar_basic").main(["--out", str(tmp_path)])
+    figure = load_example("redraw_figure").main([str(tmp_path / "planar_adaptive.npz"),
+                                                 "--out", str(tmp_path)])
+    assert figure == tmp_path / "planar_adaptive_fig4.png" and figure.stat().st_size > 0
+
+
+def test_examples_use_only_public_names():
+    for path in EXAMPLES.glob("*.py"):
+        text = path.read_text()
+        for line in text.splitlines():
+            if line.startswith(("from ", "import ")):
+                assert " _" not in line and "._" not in line, f"{path.name}: {line}"
+
+
+class Ports(LeafSystem):
+    """A system with the given vector inputs and outputs (name → size)."""
+
+    def __init__(self, inputs, outputs):
+        super().__init__()
+        for name, size in inputs.items():
+            self.DeclareVectorInputPort(name, size)
+        for name, size in outputs.items():
+            self.DeclareVectorOutputPort(name, size, lambda context, output: None)
+
+
+def planar_scenario():
+    return load_scenario("planar_adaptive", SCHEMAS)[1]
+
+
+def controller_ports(**changes):
+    inputs = {"plant_state": 8, "qdot_r": 4, "qddot_r": 4, "main_task_error": 2,
+              "main_task_jacobian": 8}
+    inputs.update(changes)
+    return {k: v for k, v in inputs.items() if v is not None}
+
+
+def test_role_sizes_are_those_of_the_shipped_systems():
+    scenario = planar_scenario()
+    built = BuildPlanarDiagram(scenario)
+    sizes = role_sizes(scenario)
+    for name in ("multipriority_resolver", "adaptive_controller", "task_trajectories"):
+        system = built.diagram.GetSubsystemByName(name)
+        role = {"multipriority_resolver": "resolver", "adaptive_controller": "controller",
+                "task_trajectories": "trajectory"}[name]
+        check_role(PLANAR_ROLES[role], system, sizes)  # no RoleError
+
+
+@pytest.mark.parametrize("name, roles", [("mm_egpm_fuzzy_nn_learning", MOBILE_ROLES),
+                                         ("mm_dls_gpm_tuned", DLS_GPM_ROLES)])
+def test_mobile_role_sizes_are_those_of_the_shipped_systems(name, roles):
+    scenario = load_scenario(name, SCHEMAS)[1]
+    built = BuildMobileControlDiagram(scenario)
+    systems = {"trajectory": "end_effector_trajectory", "objectives": "secondary_objectives",
+               "planner": "fuzzy_self_motion_planner", "resolver": "egpm_resolver",
+               "controller": scenario.controller}
+    for role in roles:
+        check_role(roles[role], built.diagram.GetSubsystemByName(systems[role]),
+                   mobile_role_sizes(scenario))
+
+
+@pytest.mark.parametrize("inputs, outputs, message", [
+    (controller_ports(qdot_r=3), {"actuation": 4},
+     "controller: input port 'qdot_r' has size 3, expected 4"),
+    (controller_ports(qdot_r=None), {"actuation": 4},
+     "controller: no input port 'qdot_r' (needs plant_state, qdot_r, qddot_r, "
+     "main_task_error, main_task_jacobian)"),
+    (controller_ports(), {"torque": 4}, "controller: no output port 'actuation' (needs actuation)"),
+    (controller_ports(), {"actuation": 2}, "controller: output port 'actuation' has size 2, "
+                                           "expected 4"),
+    (controller_ports(gains=3), {"actuation": 4},
+     "controller: input port 'gains' is not one the builder connects (inputs: plant_state, "
+     "qdot_r, qddot_r, main_task_error, main_task_jacobian)"),
+    (controller_ports(), {"actuation": 4, "a_hat": 5},
+     "controller: output port 'a_hat' has size 5, expected 18"),
+])
+def test_a_system_that_does_not_fit_is_refused_in_one_line(inputs, outputs, message):
+    with pytest.raises(RoleError) as error:
+        BuildPlanarDiagram(planar_scenario(), controller=Ports(inputs, outputs))
+    assert str(error.value) == message
+
+
+def test_mobile_roles_are_checked_and_dls_gpm_has_no_planner():
+    scenario = load_scenario("mm_dls_gpm_tuned", SCHEMAS)[1]
+    with pytest.raises(RoleError, match=r"^planner: controller 'dls_gpm' has no planner role"):
+        BuildMobileControlDiagram(scenario, planner=Ports({}, {}))
+    with pytest.raises(RoleError, match=r"^objectives: input port 'plant_state' has size 8, "
+                                        r"expected 16$"):
+        BuildMobileControlDiagram(scenario, objectives=Ports(
+            {"plant_state": 8, "support_forces": 3},
+            {"objectives": 2, "objective_gradients": 10, "safety_margins": 2}))
