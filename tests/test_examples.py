@@ -11,7 +11,8 @@ from pydrake.systems.framework import LeafSystem
 from diagrams.mobile_control import BuildMobileControlDiagram
 from diagrams.mobile_control import role_sizes as mobile_role_sizes
 from diagrams.planar import BuildPlanarDiagram, role_sizes
-from diagrams.roles import DLS_GPM_ROLES, MOBILE_ROLES, PLANAR_ROLES, RoleError, check_role
+from diagrams.roles import (DLS_GPM_ROLES, MOBILE_ROLES, PLANAR_ROLES, RoleError, check_role,
+                            role_table)
 from diagrams.run import SCHEMAS
 from diagrams.scenario_io import load_scenario
 
@@ -162,3 +163,10 @@ def test_mobile_roles_are_checked_and_dls_gpm_has_no_planner():
         BuildMobileControlDiagram(scenario, objectives=Ports(
             {"plant_state": 8, "support_forces": 3},
             {"objectives": 2, "objective_gradients": 10, "safety_margins": 2}))
+
+
+def test_readme_role_tables_are_those_of_diagrams_roles():
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    for roles, title in ((PLANAR_ROLES, "planar arm"), (MOBILE_ROLES, "mobile, controller: rannc"),
+                         (DLS_GPM_ROLES, "mobile, controller: dls_gpm")):
+        assert "\n".join(role_table(roles, title)) in readme
