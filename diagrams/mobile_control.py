@@ -323,7 +323,6 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     # What the controllers read (with sensor noise, if the scenario has it).
     measured = MeasuredState(builder, plant, scenario.model_error, scenario.control_period,
                              scenario.duration)
-    model = MobileManipulatorModel(params)
     kinematics = ClosedFormKinematics(params)
     h = scenario.control_period
     p = scenario.path
