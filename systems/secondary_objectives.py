@@ -164,6 +164,10 @@ class Manipulability:
             dJ = jacobian_derivatives_fd(self._kinematics, zeta, S)
         return manipulability_and_gradient(J, dJ)
 
+    def value(self, zeta, support_forces=None):
+        """w1 alone (no ∂J/∂q)."""
+        return manipulability(np.asarray(self._kinematics(zeta)[1], dtype=float))
+
     def margin(self, zeta, w, support_forces=None):
         return singularity_margin(w, self.w1_safe)
 
@@ -242,6 +246,12 @@ class TipOver:
         if support_forces is None:
             raise ValueError("objective 'tip_over' needs the support forces N")
         return float(self._value(support_forces)), np.asarray(self._gradient(zeta), dtype=float)
+
+    def value(self, zeta, support_forces=None):
+        """w2 alone (no quasi-static gradient)."""
+        if support_forces is None:
+            raise ValueError("objective 'tip_over' needs the support forces N")
+        return float(self._value(support_forces))
 
     def margin(self, zeta, w, support_forces=None):
         return tip_over_margin(support_forces)
@@ -361,6 +371,12 @@ class ObjectiveSet:
     def __len__(self):
         return len(self.objectives)
 
+    def values(self, zeta, support_forces=None):
+        """w (n_s,) alone: an objective's `value(ζ, N)` where it has one (no
+        gradient), else the w of its full evaluation."""
+        return np.array([o.value(zeta, support_forces) if hasattr(o, "value")
+                         else o(zeta, support_forces)[0] for o in self.objectives], dtype=float)
+
     def evaluate(self, zeta, support_forces=None):
         """w (n_s,), ∂w/∂q (n_s, n), safety margins u (n_s,).
 
@@ -427,9 +443,18 @@ class SecondaryObjectives(LeafSystem):
             "objectives", ValueProducer(allocate=AbstractValue.Make(()).Clone,
                                         calc=self._calc),
             {self.all_input_ports_ticket()})
-        for i, (name, size) in enumerate((("objectives", n_s), ("objective_gradients", n_s * n),
-                                          ("safety_margins", n_s))):
+        # The values alone (for the loggers: a controller that needs no gradient
+        # does not pay for one), then the gradients and margins together.
+        self.DeclareVectorOutputPort("objectives", n_s, self._calc_values,
+                                     {self.all_input_ports_ticket()})
+        for i, (name, size) in ((1, ("objective_gradients", n_s * n)),
+                                (2, ("safety_margins", n_s))):
             self.DeclareVectorOutputPort(name, size, self._output(i), {self._cache.ticket()})
+
+    def _calc_values(self, context, output):
+        zeta = self._state_port.Eval(context)[:self._nq]
+        N = self._support_port.Eval(context) if self._objectives.needs_support_forces else None
+        output.set_value(self._objectives.values(zeta, N))
 
     def _calc(self, context, abstract_value):
         zeta = self._state_port.Eval(context)[:self._nq]

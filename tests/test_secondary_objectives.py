@@ -247,3 +247,27 @@ def test_round_off_gradients_are_zeroed():
     from systems.secondary_objectives import ObjectiveSet
     _, G, _ = ObjectiveSet([Noisy()], 5).evaluate(np.zeros(5))
     np.testing.assert_array_equal(G[0], [0.0, 0.0, 2.0, 0.0, -7.0])
+
+
+def test_values_alone_are_the_full_evaluations_values_to_the_bit():
+    model = ObjectiveModel(num_reduced=5, kinematics=arm, joint_position_indices=[0, 1],
+                           joint_reduced_indices=[0, 1], joint_lower=[-1, -1],
+                           joint_upper=[1, 1],
+                           tip_over_value=lambda N: -float(np.var(N)),
+                           tip_over_gradient=lambda zeta: np.arange(5.0))
+
+    class NoValueMethod:  # a user objective with only __call__ and margin
+        name, needs_support_forces = "custom", False
+
+        def __call__(self, zeta, support_forces=None):
+            return float(np.sum(zeta)), np.ones(5)
+
+        def margin(self, zeta, w, support_forces=None):
+            return 1.0
+
+    objectives = build_objectives([ObjectiveSpec("manipulability", {"w1_safe": 0.2}),
+                                   "tip_over", "joint_limits"], model)
+    objectives.objectives.append(NoValueMethod())
+    for _ in range(20):
+        q, N = rng.uniform(-2, 2, 5), rng.uniform(0, 300, 3)
+        np.testing.assert_array_equal(objectives.values(q, N), objectives.evaluate(q, N)[0])
