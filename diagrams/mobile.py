@@ -24,6 +24,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
+from diagrams.monitors import MakeLiftOffCheck
 from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
                                   require_positive, require_run_fields)
 from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
@@ -31,8 +32,8 @@ from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
 from systems.mobile_manipulator import (ARM_LINK_NAMES, REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
                                         AddMobileManipulator, RobotDataError)
-from systems.support_forces import (MakeLiftOffCheck, SupportForces,
-                                    quasi_static_support_forces, support_matrix)
+from systems.support_forces import (SupportForces, quasi_static_support_forces,
+                                    support_matrix)
 from systems.wheel_constraints import DEFAULT_DRIFT_RATE, WheelConstraints
 
 

@@ -21,15 +21,15 @@ from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 from diagrams.metrics import StepLogs
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRun,
                              mobile_info, mobile_loggers, mobile_step_ports, plot_mobile_open_loop)
+from diagrams.monitors import LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck
 from diagrams.plots import mark_events, save_figure
 from diagrams.roles import DLS_GPM_ROLES, MOBILE_ROLES, RoleError, check_role, present_outputs
 from diagrams.scenario_io import (ScenarioError, require_at_most, require_choice,
                                   require_length, require_nonnegative, require_positive)
-from diagrams.simulate import MakeSingularityCheck
 from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
 from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
-                                                discrete_loop_margin, effective_gains)
+                                                effective_gains)
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
 from systems.end_effector_trajectory import EndEffectorTrajectory
 from systems.fuzzy_self_motion_planner import DISTRIBUTIONS, FuzzySelfMotionPlanner
@@ -40,7 +40,7 @@ from systems.secondary_objectives import (ObjectiveModel, ObjectiveSet, Objectiv
                                           SecondaryObjectives, build_objectives,
                                           check_objective_specs)
 from systems.small_linalg import smallest_singular_value
-from systems.support_forces import MakeLiftOffCheck, QuasiStaticSupport, tip_over_objective
+from systems.support_forces import QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
 
 CONTROLLERS = ("rannc", "dls_gpm")
@@ -408,8 +408,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
             builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
         checks.append(LoopMarginCheck(
-            MobileManipulatorModel(params, plant), resolver.GetOutputPort("J_E"), resolver,
-            plant, effective_gains(g.K_P, g.K, g.boundary_layer), h,
+            MobileManipulatorModel(params, plant), resolver, plant, REDUCED_SPEEDS,
+            EXTENDED_TASK_ROWS, effective_gains(g.K_P, g.K, g.boundary_layer), h,
             scenario.loop_margin_check_period))
         extra_logs = {
             **present_outputs(roles["resolver"], resolver),
@@ -469,57 +469,6 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
                                   "controller": controller},
                          {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer,
                          step_loggers)
-
-
-class LoopMarginCheck:
-    """A run check (diagrams.simulate, built.checks) that never stops the
-    run: at t = 0 and every `period` s it evaluates RANNC's discrete-loop
-    margin (systems.adaptive_neural_controller.discrete_loop_margin) at the
-    current state, with M̄ of the simulated plant and the resolver's J_E.
-
-    `warnings` holds an event (type "discrete_loop_margin") the first time the
-    margin falls below 1 and whenever the rows taking part change; `metrics()`
-    gives the lowest margin and its time.
-    """
-
-    def __init__(self, model, J_E_port, resolver, plant, gains, h, period):
-        self._model, self._port, self._resolver, self._plant = model, J_E_port, resolver, plant
-        self._gains, self._h, self._period = np.asarray(gains, float), h, period
-        self._n = len(self._gains)
-        self._next = -np.inf
-        self._rows = None
-        self.warnings = []
-        self._lowest = (np.inf, 0.0)
-
-    def __call__(self, root_context):
-        t = root_context.get_time()
-        if t < self._next:
-            return None
-        self._next = t + self._period
-        state = self._plant.get_state_output_port().Eval(
-            self._plant.GetMyContextFromRoot(root_context))
-        n, nq = self._n, self._plant.num_positions()
-        J_E = self._port.Eval(self._resolver.GetMyContextFromRoot(root_context)).reshape(n, n)
-        M_bar = self._model.reduced_dynamics(state[:nq], state[nq + np.array(REDUCED_SPEEDS)])[0]
-        result = discrete_loop_margin(J_E, M_bar, self._gains, self._h)
-        margin = result["margin"]
-        if margin < self._lowest[0]:
-            self._lowest = (margin, t)
-        rows = result["rows"] if margin < 1.0 else None
-        if rows is not None and rows != self._rows:
-            names = ", ".join(EXTENDED_TASK_ROWS[i] if n == len(EXTENDED_TASK_ROWS) else str(i)
-                              for i in rows)
-            gains = ", ".join(f"{self._gains[i]:.4g}" for i in rows)
-            self.warnings.append({
-                "type": "discrete_loop_margin", "time": t, "margin": margin, "rows": rows,
-                "message": f"at t = {t:.4f} s: discrete loop margin {margin:.3g} < 1 on rows "
-                           f"{names} of x_E: effective gain {gains} against the per-row bound "
-                           f"2 λ_min(J_E⁻ᵀ M̄ J_E⁻¹)/h = {result['limit']:.3g}"})
-        self._rows = rows
-        return None
-
-    def metrics(self):
-        return {"min_loop_margin": self._lowest[0], "min_loop_margin_time": self._lowest[1]}
 
 
 def plot_mobile_control(arrays, meta, out_dir, stem):

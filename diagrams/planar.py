@@ -18,7 +18,7 @@ from diagrams.metrics import StepLogs
 from diagrams.roles import PLANAR_ROLES, check_role, present_outputs
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive, require_run_fields)
-from diagrams.simulate import MakeSingularityCheck
+from diagrams.monitors import MakeSingularityCheck
 from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController

@@ -20,101 +20,14 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import EventStatus
 
 from diagrams.metrics import control_step_metrics
-from systems.small_linalg import smallest_singular_value
+from diagrams.monitors import RunMonitor
 
 # Simulated time between progress updates (s).
 _CHUNK = 0.25
 # Wall time after which progress is shown on a terminal (s).
 _PROGRESS_AFTER = 2.0
-
-
-class RunMonitor:
-    """Simulator monitor: fails the run when the plant state turns non-finite,
-    a velocity exceeds its limit, or one of the extra checks reports an event;
-    keeps the event (a dict with type, time and message).
-
-    A check is a callable root_context → None or a dict with at least "type"
-    and "message" (for example a wheel lift-off, with the wheel's name).
-    """
-
-    def __init__(self, plant, plant_context, max_speed, speed_names, checks=()):
-        self._plant = plant
-        self._state = plant_context.get_continuous_state_vector()
-        self._nq = plant.num_positions()
-        self._max_speed = max_speed
-        self._max_speed_sq = max_speed ** 2
-        self._names = speed_names
-        self._checks = tuple(checks)
-        self.event = None
-        self.interrupt = None  # set by a signal handler: an event dict
-
-    def __call__(self, root_context):
-        if self.interrupt is not None:
-            return self._fail(root_context, self.interrupt)
-        x = self._state.CopyToVector()
-        v = x[self._nq:]
-        if not v @ v <= self._max_speed_sq:  # else every |v_i| ≤ max; NaN fails
-            event = self._divergence(x)
-            if event is not None:
-                return self._fail(root_context, event)
-        for check in self._checks:
-            event = check(root_context)
-            if event is not None:
-                return self._fail(root_context, event)
-        return EventStatus.DidNothing()
-
-    def _divergence(self, x):
-        if not np.all(np.isfinite(x)):
-            bad = int(np.flatnonzero(~np.isfinite(x))[0])
-            return {"type": "divergence", "message": f"plant state x[{bad}] is {x[bad]}"}
-        speeds = np.abs(x[self._nq:])
-        i = int(np.argmax(speeds))
-        if speeds[i] <= self._max_speed:
-            return None
-        return {"type": "divergence",
-                "message": f"{self._names[i]} speed |v| = {speeds[i]:.4g} exceeds "
-                           f"max_joint_speed = {self._max_speed:g}"}
-
-    def _fail(self, root_context, event):
-        t = root_context.get_time()
-        self.event = dict(event, time=t, message=f"at t = {t:.4f} s: {event['message']}")
-        return EventStatus.Failed(self._plant, self.event["message"])
-
-
-def MakeSingularityCheck(plant, jacobian, threshold, task, period=0.0):
-    """A check for RunMonitor: the `singularity` event when the smallest
-    singular value of the main task's Jacobian falls below threshold.
-
-    Args:
-        plant: the MultibodyPlant in the diagram.
-        jacobian: q (the plant's positions) → the main task's Jacobian (m, k).
-        threshold: σ_min below which the task is singular.
-        task: the task's name, for the message.
-        period: evaluate at most once per `period` of simulated time (s); 0
-            checks after every step (about 15 µs a call inside a planar run).
-    """
-    nq = plant.num_positions()
-    next_time = [-np.inf]
-
-    def check(root_context):
-        t = root_context.get_time()
-        if t < next_time[0]:
-            return None
-        next_time[0] = t + period
-        # q from the (continuous) state: a third of GetPositions' cost.
-        state = plant.GetMyContextFromRoot(root_context).get_continuous_state_vector()
-        q = state.CopyToVector()[:nq]
-        sigma = smallest_singular_value(np.ascontiguousarray(jacobian(q), dtype=float))
-        if not sigma < threshold:  # NaN: the monitor reports a non-finite state
-            return None
-        return {"type": "singularity", "task": task, "sigma_min": sigma,
-                "message": f"main task ({task}) is singular: smallest singular value "
-                           f"{sigma:.5g} < singularity_threshold {threshold:g}"}
-
-    return check
 
 
 class _Interrupts:

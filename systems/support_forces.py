@@ -33,7 +33,7 @@ gradient may use.
 
 A normal force below the lift-off threshold (default 0 N) means that contact
 lifts off: the planar model cannot tip over, so the run must stop and say so
-(see `MakeLiftOffCheck`).
+(see diagrams.monitors.MakeLiftOffCheck).
 """
 
 import numpy as np
@@ -219,39 +219,3 @@ class SupportForces(LeafSystem):
 
     def _calc_lift_off(self, context, output):
         output.set_value(self._cache.Eval(context).lift_off)
-
-
-def MakeLiftOffCheck(support_forces, period=0.0):
-    """A check for diagrams.simulate (built.checks): root context → None, or
-    the lift-off event dict(type="lift_off", wheel=..., support_forces=[...],
-    message=...) for the first contact whose N_i is below the threshold.
-
-    Args:
-        support_forces: the SupportForces system in the diagram.
-        period: evaluate at most once per `period` of simulated time (s);
-            0 checks at every step. N at the end of a step needs a wheel-
-            constraint evaluation at that state (the controllers' w2 uses the
-            same one), so a period trades detection delay for a little speed.
-    """
-    port = support_forces.GetOutputPort("support_forces")
-    threshold = support_forces.lift_off_threshold
-    names = support_forces.wheel_names
-    next_time = [-np.inf]
-
-    def check(root_context):
-        t = root_context.get_time()
-        if t < next_time[0]:
-            return None
-        next_time[0] = t + period
-        N = port.Eval(support_forces.GetMyContextFromRoot(root_context))
-        if N[0] >= threshold and N[1] >= threshold and N[2] >= threshold:
-            return None
-        low = np.flatnonzero(N < threshold)
-        if low.size == 0:  # NaN (the run monitor reports a non-finite state)
-            return None
-        i = int(low[np.argmin(N[low])])
-        return {"type": "lift_off", "wheel": names[i], "support_forces": N.tolist(),
-                "message": f"{names[i]} wheel lifts off: N = [{N[0]:.1f}, {N[1]:.1f}, "
-                           f"{N[2]:.1f}] N (threshold {threshold:g} N)"}
-
-    return check

@@ -13,10 +13,10 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from diagrams.monitors import MakeLiftOffCheck
 from systems.mobile_manipulator import (REFERENCE_ROBOT, AddMobileManipulator,
                                         MobileManipulatorModel, RobotDataError, kinematic_matrix)
-from systems.support_forces import (MakeLiftOffCheck, SupportForces,
-                                    quasi_static_support_force_gradient_of,
+from systems.support_forces import (SupportForces, quasi_static_support_force_gradient_of,
                                     quasi_static_support_forces, quasi_static_support_forces_of,
                                     support_matrix, tip_over_objective, tip_over_objective_gradient)
 from systems.wheel_constraints import WheelConstraints

@@ -1,0 +1,202 @@
+"""The run's monitor and its checks: what stops a run (divergence, a wheel
+lift-off, a singular main task) and what only warns (a discrete-loop margin
+below 1). `RunMonitor` is the Simulator's monitor (diagrams.simulate); a
+check is a callable root context → None or an event dict with at least
+"type" and "message", evaluated after integration steps at most once per its
+period (`Periodic`); a check with `warnings` and `metrics()` never stops the
+run and reports through the results' meta.
+"""
+
+import numpy as np
+from pydrake.systems.framework import EventStatus
+
+from systems.adaptive_neural_controller import discrete_loop_margin
+from systems.small_linalg import smallest_singular_value
+
+
+class RunMonitor:
+    """Simulator monitor: fails the run when the plant state turns non-finite,
+    a velocity exceeds its limit, or one of the extra checks reports an event;
+    keeps the event (a dict with type, time and message).
+    """
+
+    def __init__(self, plant, plant_context, max_speed, speed_names, checks=()):
+        self._plant = plant
+        self._state = plant_context.get_continuous_state_vector()
+        self._nq = plant.num_positions()
+        self._max_speed = max_speed
+        self._max_speed_sq = max_speed ** 2
+        self._names = speed_names
+        self._checks = tuple(checks)
+        self.event = None
+        self.interrupt = None  # set by a signal handler: an event dict
+
+    def __call__(self, root_context):
+        if self.interrupt is not None:
+            return self._fail(root_context, self.interrupt)
+        x = self._state.CopyToVector()
+        v = x[self._nq:]
+        if not v @ v <= self._max_speed_sq:  # else every |v_i| ≤ max; NaN fails
+            event = self._divergence(x)
+            if event is not None:
+                return self._fail(root_context, event)
+        for check in self._checks:
+            event = check(root_context)
+            if event is not None:
+                return self._fail(root_context, event)
+        return EventStatus.DidNothing()
+
+    def _divergence(self, x):
+        if not np.all(np.isfinite(x)):
+            bad = int(np.flatnonzero(~np.isfinite(x))[0])
+            return {"type": "divergence", "message": f"plant state x[{bad}] is {x[bad]}"}
+        speeds = np.abs(x[self._nq:])
+        i = int(np.argmax(speeds))
+        if speeds[i] <= self._max_speed:
+            return None
+        return {"type": "divergence",
+                "message": f"{self._names[i]} speed |v| = {speeds[i]:.4g} exceeds "
+                           f"max_joint_speed = {self._max_speed:g}"}
+
+    def _fail(self, root_context, event):
+        t = root_context.get_time()
+        self.event = dict(event, time=t, message=f"at t = {t:.4f} s: {event['message']}")
+        return EventStatus.Failed(self._plant, self.event["message"])
+
+
+class Periodic:
+    """due(t): True at most once per `period` of simulated time (s; 0: every call)."""
+
+    def __init__(self, period):
+        self._period = float(period)
+        self._next = -np.inf
+
+    def due(self, t):
+        if t < self._next:
+            return False
+        self._next = t + self._period
+        return True
+
+
+def MakeLiftOffCheck(support_forces, period=0.0):
+    """The lift-off check: None, or the event dict(type="lift_off", wheel=...,
+    support_forces=[...], message=...) for the first contact whose N_i is below
+    the SupportForces system's threshold.
+
+    Args:
+        support_forces: the SupportForces system in the diagram.
+        period: evaluate at most once per `period` of simulated time (s);
+            0 checks at every step. N at the end of a step needs a wheel-
+            constraint evaluation at that state (the controllers' w2 uses the
+            same one), so a period trades detection delay for a little speed.
+    """
+    port = support_forces.GetOutputPort("support_forces")
+    threshold = support_forces.lift_off_threshold
+    names = support_forces.wheel_names
+    gate = Periodic(period)
+
+    def check(root_context):
+        if not gate.due(root_context.get_time()):
+            return None
+        N = port.Eval(support_forces.GetMyContextFromRoot(root_context))
+        if N[0] >= threshold and N[1] >= threshold and N[2] >= threshold:
+            return None
+        low = np.flatnonzero(N < threshold)
+        if low.size == 0:  # NaN (the run monitor reports a non-finite state)
+            return None
+        i = int(low[np.argmin(N[low])])
+        return {"type": "lift_off", "wheel": names[i], "support_forces": N.tolist(),
+                "message": f"{names[i]} wheel lifts off: N = [{N[0]:.1f}, {N[1]:.1f}, "
+                           f"{N[2]:.1f}] N (threshold {threshold:g} N)"}
+
+    return check
+
+
+def MakeSingularityCheck(plant, jacobian, threshold, task, period=0.0):
+    """The singularity check: the `singularity` event when the smallest
+    singular value of the main task's Jacobian falls below threshold.
+
+    Args:
+        plant: the MultibodyPlant in the diagram.
+        jacobian: q (the plant's positions) → the main task's Jacobian (m, k).
+        threshold: σ_min below which the task is singular.
+        task: the task's name, for the message.
+        period: evaluate at most once per `period` of simulated time (s); 0
+            checks after every step (about 15 µs a call inside a planar run).
+    """
+    nq = plant.num_positions()
+    gate = Periodic(period)
+
+    def check(root_context):
+        if not gate.due(root_context.get_time()):
+            return None
+        # q from the (continuous) state: a third of GetPositions' cost.
+        state = plant.GetMyContextFromRoot(root_context).get_continuous_state_vector()
+        q = state.CopyToVector()[:nq]
+        sigma = smallest_singular_value(np.ascontiguousarray(jacobian(q), dtype=float))
+        if not sigma < threshold:  # NaN: the monitor reports a non-finite state
+            return None
+        return {"type": "singularity", "task": task, "sigma_min": sigma,
+                "message": f"main task ({task}) is singular: smallest singular value "
+                           f"{sigma:.5g} < singularity_threshold {threshold:g}"}
+
+    return check
+
+
+class LoopMarginCheck:
+    """A check that never stops the run: at t = 0 and every `period` s it
+    evaluates RANNC's discrete-loop margin
+    (systems.adaptive_neural_controller.discrete_loop_margin) at the current
+    state, with M̄ of the simulated plant and the resolver's J_E.
+
+    Args:
+        model: a MobileManipulatorModel of the simulated plant (own context).
+        resolver: the EgpmResolver in the diagram (its J_E output).
+        plant: the MultibodyPlant in the diagram.
+        reduced_speeds: indices of q̇ in the plant's velocities.
+        row_names: names of the rows of x_E, for the message.
+        gains: effective gains per row (effective_gains); h: control period (s).
+
+    `warnings` holds an event (type "discrete_loop_margin") the first time the
+    margin falls below 1 and whenever the rows taking part change; `metrics()`
+    gives the lowest margin and its time.
+    """
+
+    def __init__(self, model, resolver, plant, reduced_speeds, row_names, gains, h, period):
+        self._model, self._resolver, self._plant = model, resolver, plant
+        self._port = resolver.GetOutputPort("J_E")
+        self._speeds = plant.num_positions() + np.asarray(reduced_speeds, dtype=int)
+        self._row_names = list(row_names)
+        self._gains, self._h = np.asarray(gains, float), h
+        self._gate = Periodic(period)
+        self._rows = None
+        self.warnings = []
+        self._lowest = (np.inf, 0.0)
+
+    def __call__(self, root_context):
+        t = root_context.get_time()
+        if not self._gate.due(t):
+            return None
+        state = self._plant.get_state_output_port().Eval(
+            self._plant.GetMyContextFromRoot(root_context))
+        n, nq = len(self._gains), self._plant.num_positions()
+        J_E = self._port.Eval(self._resolver.GetMyContextFromRoot(root_context)).reshape(n, n)
+        M_bar = self._model.reduced_dynamics(state[:nq], state[self._speeds])[0]
+        result = discrete_loop_margin(J_E, M_bar, self._gains, self._h)
+        margin = result["margin"]
+        if margin < self._lowest[0]:
+            self._lowest = (margin, t)
+        rows = result["rows"] if margin < 1.0 else None
+        if rows is not None and rows != self._rows:
+            names = ", ".join(self._row_names[i] for i in rows)
+            gains = ", ".join(f"{self._gains[i]:.4g}" for i in rows)
+            self.warnings.append({
+                "type": "discrete_loop_margin", "time": t, "margin": margin, "rows": rows,
+                "message": f"at t = {t:.4f} s: discrete loop margin {margin:.3g} < 1 on rows "
+                           f"{names} of x_E: effective gain {gains} against the per-row bound "
+                           f"2 λ_min(J_E⁻ᵀ M̄ J_E⁻¹)/h = {result['limit']:.3g}"})
+        self._rows = rows
+        return None
+
+    def metrics(self):
+        return {"min_loop_margin": self._lowest[0], "min_loop_margin_time": self._lowest[1]}
