@@ -72,9 +72,8 @@ def _run(args):
             report = reproduce(args.out, plots=not args.no_plots)
             print(f"report: {report}")
             return 0
-        scenario_id, arrays, meta, results, figures = run_scenario(
-            args.scenario, args.out, args.duration, plots=not args.no_plots,
-            meshcat=args.meshcat, overrides=overrides)
+        result = run_scenario(args.scenario, args.out, args.duration, plots=not args.no_plots,
+                              meshcat=args.meshcat, overrides=overrides)
     except ScenarioError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -84,11 +83,11 @@ def _run(args):
     except RunInterrupted as e:
         print(e, file=sys.stderr)
         return exit_code(e.meta)
-    print("\n".join(summary_lines(scenario_id, arrays, meta)))
-    print(f"  results: {results}")
-    if figures:
-        print(f"  figures: {len(figures)} in {figures[0].parent}")
-    return exit_code(meta)
+    print("\n".join(summary_lines(result)))
+    print(f"  results: {result.results_path}")
+    if result.figures:
+        print(f"  figures: {len(result.figures)} in {result.figures[0].parent}")
+    return exit_code(result.meta)
 
 
 if __name__ == "__main__":

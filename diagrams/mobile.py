@@ -14,7 +14,6 @@ and stops. A wheel lift-off stops the run and is recorded as an event.
 """
 
 import dataclasses as dc
-import math
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +26,7 @@ from diagrams.metrics import StepLogs
 from diagrams.monitors import MakeLiftOffCheck
 from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
                                   require_positive, require_run_fields)
+from diagrams.simulate import BuiltDiagram
 from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
 from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
@@ -158,22 +158,6 @@ class MobileOpenLoopScenario(MobileRun):
         require_nonnegative("arm_kd", self.arm_kd)
 
 
-@dc.dataclass
-class MobileDiagram:
-    """The built diagram and the handles a run needs."""
-
-    diagram: object
-    plant: object
-    loggers: dict  # results key → VectorLogSink
-    initial_state: np.ndarray
-    info: dict  # data for the results file (robot data, static support forces)
-    checks: list  # root context → None or an event dict (lift-off)
-    systems: dict  # name → leaf system (wheel_constraints, support_forces, controller)
-    log_shapes: dict = dc.field(default_factory=dict)  # results key → per-sample shape
-    visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
-    step_loggers: dict = dc.field(default_factory=dict)  # diagrams.metrics signals, every step
-
-
 def mobile_path(arrays):
     """What to draw in Meshcat (T, 3): the end effector's path in task-space
     runs, the platform's otherwise."""
@@ -298,11 +282,11 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     info = mobile_info(plant, params)
     info["task_error_meaning"] = "arm joint error q_a - q_d (rad)"
     initial_state = np.zeros(plant.num_positions() + plant.num_velocities())
-    return MobileDiagram(diagram, plant, loggers, initial_state, info,
-                         [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
-                         {"wheel_constraints": wheels, "support_forces": support,
-                          "controller": controller}, visualizer=visualizer,
-                         step_loggers=step_loggers)
+    return BuiltDiagram(diagram, plant, loggers, initial_state, info,
+                        [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
+                        {"wheel_constraints": wheels, "support_forces": support,
+                         "controller": controller}, visualizer=visualizer,
+                        step_loggers=step_loggers)
 
 
 def _footprint(params):
@@ -312,96 +296,3 @@ def _footprint(params):
     return np.array([[cx + hx, cy + hy], [cx - hx, cy + hy], [cx - hx, cy - hy],
                      [cx + hx, cy - hy]])
 
-
-# --- Figures (from the results arrays alone) ----------------------------------------
-
-def plot_mobile_open_loop(arrays, meta, out_dir, stem):
-    """Platform path seen from above, support forces, constraint residual and
-    torques of one mobile run; returns the figure paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    t, q = arrays["t"], arrays["q"]
-    events = meta.get("events", [])
-    paths = []
-
-    def save(fig, name):
-        fig.tight_layout()
-        path = out_dir / f"{stem}_{name}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-
-    def mark(ax):
-        for event in events:
-            ax.axvline(event["time"], color="r", ls=":", lw=1)
-            ax.annotate(event.get("wheel", event["type"]), (event["time"], 0.95),
-                        xycoords=("data", "axes fraction"), color="r", fontsize=8)
-
-    # Path from above, with the footprint and the support triangle at a few instants.
-    fig, ax = plt.subplots(figsize=(6, 5))
-    ax.plot(q[:, 0], q[:, 1], color="C0", lw=1.5, label="$O_m$ path")
-    footprint = arrays.get("platform_footprint")
-    contacts = arrays.get("contact_points")
-    # Snapshots evenly spaced along the path (a robot at rest is drawn once).
-    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(q[:, :2], axis=0).T))])
-    snapshots = np.unique(np.searchsorted(arc, np.linspace(0.0, arc[-1], 7)).clip(0, len(t) - 1))
-    for k in snapshots:
-        c, s = math.cos(q[k, 2]), math.sin(q[k, 2])
-        R = np.array([[c, -s], [s, c]])
-        if footprint is not None:
-            corners = footprint @ R.T + q[k, :2]
-            ax.fill(corners[:, 0], corners[:, 1], color="0.6", alpha=0.25, lw=0.8, ec="0.3")
-        if contacts is not None:
-            tri = contacts @ R.T + q[k, :2]
-            ax.plot(*np.vstack([tri, tri[:1]]).T, color="C1", lw=0.8)
-            ax.plot(tri[:2, 0], tri[:2, 1], "ks", ms=3)
-            ax.plot(tri[2, 0], tri[2, 1], "o", color="C1", ms=3)
-        ax.annotate(f"{t[k]:.1f} s", q[k, :2], fontsize=7, xytext=(3, 3), textcoords="offset points")
-    for event in events:
-        k = min(np.searchsorted(t, event["time"]), len(t) - 1)
-        ax.plot(q[k, 0], q[k, 1], "rx", ms=8, label=f"{event['type']} ({event.get('wheel', '')})")
-    ax.set(xlabel="x (m)", ylabel="y (m)", title=f"{stem}: platform path (from above)")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(fontsize=8), ax.grid(alpha=0.3)
-    save(fig, "platform_path")
-
-    # Support forces.
-    fig, ax = plt.subplots(figsize=(6.5, 3.4))
-    N = arrays["support_forces"]
-    static = arrays.get("static_support_forces")
-    labels = ["$N_L$", "$N_R$", "$N_C$"]
-    for i in range(3):
-        ax.plot(t, N[:, i], color=f"C{i}", label=labels[i])
-        if static is not None:
-            ax.axhline(static[i], color=f"C{i}", ls="--", lw=0.7)
-    ax.axhline(0.0, color="k", lw=0.6)
-    ax.set(xlabel="t (s)", ylabel="normal force (N)",
-           title=f"{stem}: support forces (dashed: static split)")
-    ax.legend(ncol=3, fontsize=8), ax.grid(alpha=0.3)
-    mark(ax)
-    save(fig, "support_forces")
-
-    # Constraint residual.
-    fig, ax = plt.subplots(figsize=(6.5, 3.4))
-    res = np.abs(arrays["constraint_residual"])
-    for i, name in enumerate(["lateral", "left rolling", "right rolling"]):
-        ax.semilogy(t, np.maximum(res[:, i], 1e-18), lw=0.9, label=name)
-    ax.axhline(1e-6, color="k", ls="--", lw=0.7, label="1e-6 m/s")
-    ax.set(xlabel="t (s)", ylabel="$|A(\\xi)\\dot\\xi|$ (m/s)", title=f"{stem}: constraint residual")
-    ax.legend(fontsize=8, ncol=2), ax.grid(alpha=0.3, which="both")
-    save(fig, "constraint_residual")
-
-    # Torques.
-    fig, ax = plt.subplots(figsize=(6.5, 3.4))
-    for j, name in enumerate(["$\\tau_L$", "$\\tau_R$", "$\\tau_1$", "$\\tau_2$", "$\\tau_3$"]):
-        ax.plot(t, arrays["tau"][:, j], lw=0.9, label=name)
-    ax.set(xlabel="t (s)", ylabel="torque (N m)", title=f"{stem}: actuation")
-    ax.legend(ncol=5, fontsize=8), ax.grid(alpha=0.3)
-    mark(ax)
-    save(fig, "torques")
-    return paths

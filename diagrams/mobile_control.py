@@ -19,13 +19,13 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from diagrams.metrics import StepLogs
-from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileDiagram, MobileRun,
-                             mobile_info, mobile_loggers, mobile_step_ports, plot_mobile_open_loop)
+from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileRun, mobile_info,
+                             mobile_loggers, mobile_step_ports)
 from diagrams.monitors import LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck
-from diagrams.plots import mark_events, save_figure
 from diagrams.roles import DLS_GPM_ROLES, MOBILE_ROLES, RoleError, check_role, present_outputs
 from diagrams.scenario_io import (ScenarioError, require_at_most, require_choice,
                                   require_length, require_nonnegative, require_positive)
+from diagrams.simulate import BuiltDiagram
 from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
 from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
@@ -302,7 +302,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
             resolver), checked here (RoleError). A SecondaryObjectives over
             MakeObjectiveSet(scenario, [...]) puts objectives of one's own in.
     Returns:
-        a MobileDiagram for diagrams.simulate.simulate.
+        a diagrams.simulate.BuiltDiagram.
     """
     roles = MOBILE_ROLES if scenario.controller == "rannc" else DLS_GPM_ROLES
     given = {"trajectory": trajectory, "resolver": resolver, "planner": planner,
@@ -464,58 +464,9 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         checks.append(MakeSingularityCheck(plant, lambda zeta: kinematics(zeta)[1],
                                            scenario.singularity_threshold, "end-effector position",
                                            scenario.log_period))
-    return MobileDiagram(diagram, plant, loggers, np.zeros(plant.num_positions() * 2), info,
-                         checks, {"wheel_constraints": wheels, "support_forces": support,
-                                  "controller": controller},
-                         {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer,
-                         step_loggers)
+    return BuiltDiagram(diagram, plant, loggers, np.zeros(plant.num_positions() * 2), info,
+                        checks, {"wheel_constraints": wheels, "support_forces": support,
+                                 "controller": controller},
+                        {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer,
+                        step_loggers)
 
-
-def plot_mobile_control(arrays, meta, out_dir, stem):
-    """The paper's figures (Figs. 4, 5): 3-D locus, position and velocity
-    errors, w1, w2 with the support forces, torques, platform path."""
-    import matplotlib.pyplot as plt
-
-    paths = plot_mobile_open_loop(arrays, meta, out_dir, stem)
-    t = arrays["t"]
-
-    fig = plt.figure(figsize=(6, 5))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(*arrays["x_d"].T, "k--", lw=1, label="desired")
-    ax.plot(*arrays["end_effector"].T, "C3", lw=1.2, label="actual")
-    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)", title=f"{stem}: end-effector locus")
-    ax.legend()
-    paths.append(save_figure(fig, out_dir / f"{stem}_locus.png"))
-
-    for key, unit, name in (("task_error", "m", "position_error"),
-                            ("task_velocity_error", "m/s", "velocity_error")):
-        fig, ax = plt.subplots(figsize=(6.5, 3.2))
-        for i, axis in enumerate("xyz"):
-            ax.plot(t, arrays[key][:, i], label=f"{axis}")
-        ax.set(xlabel="t (s)", ylabel=f"{name.replace('_', ' ')} ({unit})",
-               title=f"{stem}: {name.replace('_', ' ')}")
-        ax.legend(ncol=3), ax.grid(alpha=0.3)
-        mark_events(ax, meta)
-        paths.append(save_figure(fig, out_dir / f"{stem}_{name}.png"))
-
-    names = meta["info"]["objective_names"]
-    fig, axes = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
-    w = arrays["objectives"]
-    if "manipulability" in names:
-        axes[0].plot(t, w[:, names.index("manipulability")], "C0")
-    axes[0].set(ylabel="$w_1$", title=f"{stem}: manipulability and tip-over")
-    axes[0].grid(alpha=0.3)
-    w2 = arrays["tip_over_objective"][:, 0]
-    axes[1].plot(t, w2, "C1", label="$w_2$")
-    axes[1].set(xlabel="t (s)", ylabel="$w_2$ (N$^2$)")
-    axes[1].legend(fontsize=8, loc="lower left")
-    twin = axes[1].twinx()
-    for i, label in enumerate(["$N_L$", "$N_R$", "$N_C$"]):
-        twin.plot(t, arrays["support_forces"][:, i], color=f"C{i + 2}", lw=0.8, label=label)
-    twin.set_ylabel("support force (N)")
-    twin.legend(fontsize=8, ncol=3, loc="lower right")
-    axes[1].grid(alpha=0.3)
-    for ax in axes:
-        mark_events(ax, meta)
-    paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
-    return paths

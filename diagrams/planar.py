@@ -19,6 +19,7 @@ from diagrams.roles import PLANAR_ROLES, check_role, present_outputs
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive, require_run_fields)
 from diagrams.monitors import MakeSingularityCheck
+from diagrams.simulate import BuiltDiagram
 from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
@@ -205,20 +206,6 @@ class PlanarScenario:
                     f"{self.singularity_threshold:g}")
 
 
-@dc.dataclass
-class PlanarDiagram:
-    """The built diagram and the handles a run needs."""
-
-    diagram: object
-    plant: object
-    loggers: dict  # results key → VectorLogSink
-    initial_state: np.ndarray
-    info: dict  # data for the results file (true parameters, lengths, names)
-    visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
-    checks: list = dc.field(default_factory=list)  # root context → None or an event dict
-    step_loggers: dict = dc.field(default_factory=dict)  # diagrams.metrics signals, every step
-
-
 def role_sizes(scenario):
     """The symbols of diagrams.roles.PLANAR_ROLES for this scenario: n joints,
     m main-task rows, k task rows in all, p model parameters."""
@@ -270,7 +257,7 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
             the scenario names, each with the ports of its role in
             diagrams.roles.PLANAR_ROLES (checked here: RoleError).
     Returns:
-        a PlanarDiagram for diagrams.simulate.simulate.
+        a diagrams.simulate.BuiltDiagram.
     """
     given = {"trajectory": trajectory, "resolver": resolver, "controller": controller}
     sizes = role_sizes(scenario)
@@ -364,9 +351,10 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
         checks.append(MakeSingularityCheck(plant, lambda q: main(q[np.newaxis])[1][0],
                                            scenario.singularity_threshold,
                                            f"tasks[0], {tasks[0].label}", scenario.log_period))
-    return PlanarDiagram(diagram, plant, loggers,
-                         np.concatenate([scenario.q0, scenario.v0]), info, visualizer, checks,
-                         step_loggers)
+    return BuiltDiagram(diagram, plant, loggers, np.concatenate([scenario.q0, scenario.v0]),
+                        info, checks, {"trajectory": trajectory, "resolver": resolver,
+                                       "controller": controller},
+                        visualizer=visualizer, step_loggers=step_loggers)
 
 
 def planar_path(arrays):

@@ -1,30 +1,55 @@
 """Running a scenario end to end: load, build, simulate, save, plot, summarise."""
 
-from dataclasses import dataclass
+import copy
+import dataclasses as dc
 from pathlib import Path
 
 import numpy as np
 
-from diagrams.mobile import (BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, mobile_path,
-                             plot_mobile_open_loop)
-from diagrams.mobile_control import (BuildMobileControlDiagram, MobileControlScenario,
-                                     plot_mobile_control)
+from diagrams.mobile import BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, mobile_path
+from diagrams.mobile_control import BuildMobileControlDiagram, MobileControlScenario
 from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_path
-from diagrams.plots import plot_planar
+from diagrams.plots import plot_mobile_control, plot_mobile_open_loop, plot_planar
 from diagrams.scenario_io import ScenarioError, load_scenario, with_duration
 from diagrams.simulate import ResultsError, check_results_path, save_results, simulate
 from diagrams.visualization import (ACTUAL_COLOR, draw_path, save_replay, shared_meshcat,
                                     write_diagram_picture)
 
 
-@dataclass(frozen=True)
+@dc.dataclass(frozen=True)
 class ScenarioKind:
     """What a scenario family needs: its schema, builder and figures."""
 
     schema: type
-    build: object  # (scenario, meshcat=None) → built diagram (see diagrams.simulate)
+    build: object  # (scenario, meshcat=None) → diagrams.simulate.BuiltDiagram
     plot: object  # (arrays, meta, out_dir, stem) → list of figure paths
     path: object = None  # arrays → the robot's path (T, 3), drawn in Meshcat at the end
+
+
+@dc.dataclass(frozen=True)
+class RunResult:
+    """One run of `run_scenario`: what it measured and what it wrote."""
+
+    scenario_id: str
+    arrays: dict  # results keys → arrays (the results file's; README "Results file")
+    meta: dict  # scenario YAML, versions, timing, events, warnings, metrics, info
+    results_path: Path  # the results file (.npz)
+    figures: list = dc.field(default_factory=list)  # figure paths; [] without plots
+
+    @property
+    def completed(self):
+        """True when the run reached its duration without an event."""
+        return self.meta["completed"]
+
+    @property
+    def events(self):
+        """The event that stopped the run, if any (a list of at most one dict)."""
+        return self.meta["events"]
+
+    @property
+    def metrics(self):
+        """Figures of merit from every control step (diagrams.metrics)."""
+        return self.meta["metrics"]
 
 
 class RunInterrupted(Exception):
@@ -58,7 +83,7 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
     With meshcat the run is shown live in Meshcat at real time (the scenario's
     simulator_config.target_realtime_rate, if set, wins).
 
-    Returns (scenario id, arrays, meta, results path, figure paths).
+    Returns a RunResult.
     Raises ScenarioError for a bad scenario or output folder (before anything
     is built), ResultsError when the results file cannot be written after
     the run, RunInterrupted after saving a run stopped by a signal.
@@ -77,7 +102,9 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
     if meshcat:
         viewer = shared_meshcat()
         if scenario.simulator_config.target_realtime_rate == 0.0:
-            scenario.simulator_config.target_realtime_rate = 1.0
+            config = copy.copy(scenario.simulator_config)  # the scenario itself is kept
+            config.target_realtime_rate = 1.0
+            scenario = dc.replace(scenario, simulator_config=config)
     built = kind.build(scenario, meshcat=viewer)
     write_diagram_picture(built.diagram, out_dir / f"{scenario_id}_diagram")
     arrays, meta = simulate(built, scenario, scenario_id, quiet=quiet)
@@ -91,16 +118,17 @@ def run_scenario(name, out_dir="out", duration=None, plots=True, quiet=False, me
         if kind.path is not None:  # the logged path, over the live trail
             draw_path(viewer, "actual", kind.path(arrays), ACTUAL_COLOR)
         save_replay(viewer, built.visualizer, out_dir / f"{scenario_id}_replay.html")
-    return scenario_id, arrays, meta, results_path, figures
+    return RunResult(scenario_id, arrays, meta, results_path, figures)
 
 
-def summary_lines(scenario_id, arrays, meta):
-    """A one-screen summary: status, speed, task errors."""
-    lines = [f"{scenario_id}: simulated {meta['simulated_time']:.3f} s in "
+def summary_lines(result):
+    """A one-screen summary of a RunResult: status, speed, task errors."""
+    meta = result.meta
+    lines = [f"{result.scenario_id}: simulated {meta['simulated_time']:.3f} s in "
              f"{meta['wall_time']:.2f} s (real-time factor {meta['real_time_factor']:.1f})"]
     for event in meta["events"]:
         lines.append(f"  {event['type']}: {event['message']}")
-    e = arrays["task_error"]
+    e = result.arrays["task_error"]
     if len(e):
         final = np.abs(e[-1])
         peak = np.abs(e).max(axis=0)

@@ -6,6 +6,7 @@ inside the simulator or a system, SIGINT or SIGTERM) and keeps what it
 recorded; the event is in `meta`.
 """
 
+import dataclasses as dc
 import json
 import os
 import platform
@@ -58,6 +59,22 @@ class _Interrupts:
                                        "message": f"stopped by {name}"}
 
 
+@dc.dataclass
+class BuiltDiagram:
+    """A built diagram and the handles `simulate` needs (every builder returns one)."""
+
+    diagram: object  # the pydrake Diagram
+    plant: object  # its MultibodyPlant (the run's state)
+    loggers: dict  # results key → VectorLogSink ('state' is split into q and v)
+    initial_state: np.ndarray  # [q; v] of the plant at t = 0
+    info: dict  # data for the results file: numeric → arrays, the rest → meta["info"]
+    checks: list = dc.field(default_factory=list)  # run checks (see diagrams.monitors.RunMonitor)
+    systems: dict = dc.field(default_factory=dict)  # name → leaf system (controller, …)
+    log_shapes: dict = dc.field(default_factory=dict)  # results key → per-sample shape
+    visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
+    step_loggers: dict = dc.field(default_factory=dict)  # diagrams.metrics signals, every step
+
+
 def versions():
     return {"python": platform.python_version(), "drake": version("drake"),
             "numpy": np.__version__}
@@ -72,9 +89,7 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     """Runs a built diagram for scenario.duration.
 
     Args:
-        built: an object with diagram, plant, loggers (dict key → log sink),
-            initial_state, info (dict of extra arrays/values for the results)
-            and optionally checks (see RunMonitor).
+        built: a BuiltDiagram.
         scenario: the scenario dataclass (duration, simulator_config,
             max_joint_speed).
     Returns:
@@ -91,7 +106,7 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     built.plant.SetPositionsAndVelocities(plant_context, built.initial_state)
     speed_names = built.plant.GetVelocityNames(add_model_instance_prefix=False)
     monitor = RunMonitor(built.plant, plant_context, scenario.max_joint_speed, speed_names,
-                         getattr(built, "checks", ()))
+                         built.checks)
     simulator.set_monitor(monitor)
 
     events = []
@@ -124,9 +139,8 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     sim_time = root.get_time()
 
     arrays = gather_logs(built, root)
-    checks = getattr(built, "checks", ())
     metrics = step_metrics(built, root)
-    for check in checks:
+    for check in built.checks:
         if hasattr(check, "metrics"):
             metrics.update(check.metrics())
     numeric = {k: v for k, v in built.info.items() if _is_numeric(v)}
@@ -140,7 +154,7 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
         "simulated_time": sim_time,
         "real_time_factor": sim_time / wall if wall > 0 else float("inf"),
         "events": events,
-        "warnings": [w for check in checks for w in getattr(check, "warnings", ())],
+        "warnings": [w for check in built.checks for w in getattr(check, "warnings", ())],
         "completed": not events and sim_time >= scenario.duration - 1e-9,
         "metrics": metrics,
         "info": {k: v for k, v in built.info.items() if k not in numeric},
@@ -151,7 +165,7 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
 def step_metrics(built, root_context):
     """diagrams.metrics.control_step_metrics of the built diagram's
     control-step loggers (built.step_loggers); {} without them."""
-    loggers = getattr(built, "step_loggers", None)
+    loggers = built.step_loggers
     if not loggers:
         return {}
     logs = {name: logger.FindLog(root_context) for name, logger in loggers.items()}
@@ -159,6 +173,8 @@ def step_metrics(built, root_context):
     t = next(iter(logs.values())).sample_times()[:T]
     steps = {name: log.data()[:, :T].T for name, log in logs.items()}
     return control_step_metrics(t, steps, built.info.get("objective_names", ()))
+
+
 def _error_event(error, t):
     """The event of an exception from the simulator (RuntimeError) or a system."""
     text = str(error).strip()
@@ -186,7 +202,7 @@ def gather_logs(built, root_context):
     T = min(log.num_samples() for log in logs.values())
     arrays = {"t": next(iter(logs.values())).sample_times()[:T].copy()}
     nq = built.plant.num_positions()
-    shapes = getattr(built, "log_shapes", {})
+    shapes = built.log_shapes
     for name, log in logs.items():
         data = log.data()[:, :T].T.copy()
         if name == "state":

@@ -1,12 +1,16 @@
 """Shared fixtures and helpers: planar runs simulated once per test session,
-scenario variants."""
+scenario variants, the mobile manipulator's plant wired as the scenarios wire it."""
 
+import numpy as np
 import pytest
+from pydrake.systems.primitives import ConstantVectorSource
 
+from diagrams.mobile import AddMobilePlant, ConnectActuation, MobileRobotConfig
 from diagrams.planar import BuildPlanarDiagram
 from diagrams.run import KINDS
 from diagrams.scenario_io import load_scenario, scenario_path
 from diagrams.simulate import simulate
+from systems.wheel_constraints import DEFAULT_DRIFT_RATE
 
 
 def run_planar(name, **overrides):
@@ -27,6 +31,31 @@ def variant(tmp_path, name, *changes):
     path = tmp_path / "variant.yaml"
     path.write_text(text)
     return str(path)
+
+
+def mobile_plant(builder, drift_rate=DEFAULT_DRIFT_RATE, lift_off_threshold=0.0,
+                 model_error=None, urdf=""):
+    """The mobile manipulator's MultibodyPlant with its WheelConstraints and
+    SupportForces, wired by diagrams.mobile.AddMobilePlant (as every mobile
+    scenario is): the reference robot, or its URDF at `urdf`; `model_error` a
+    diagrams.uncertainty.ModelErrorConfig. The caller connects the actuation
+    (diagrams.mobile.ConnectActuation, or `constant_actuation`).
+
+    Returns (plant, wheel_constraints, support_forces)."""
+    plant, wheels, support, _, _ = AddMobilePlant(
+        builder, MobileRobotConfig(urdf=str(urdf)), drift_rate, lift_off_threshold,
+        model_error=model_error)
+    return plant, wheels, support
+
+
+def constant_actuation(builder, plant, wheels, u=None):
+    """A ConstantVectorSource of the actuation u (default 0; N m), connected
+    to the plant and its wheel constraints; returns the source (its value is
+    settable per context)."""
+    source = builder.AddSystem(ConstantVectorSource(
+        np.zeros(plant.num_actuated_dofs()) if u is None else np.asarray(u, dtype=float)))
+    ConnectActuation(builder, source.get_output_port(), plant, wheels)
+    return source
 
 
 @pytest.fixture(scope="session")

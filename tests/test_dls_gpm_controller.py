@@ -11,21 +11,21 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from conftest import mobile_plant
+from diagrams.mobile import ConnectActuation
 from systems.dls_gpm_controller import (DlsGpmController, DlsGpmModelTerms, damping_factor,
                                         damping_schedule, dls_gpm_velocity, dls_pseudo_inverse,
                                         reduced_velocity_matrix_rate_times,
                                         reduced_velocity_product)
 from systems.end_effector_trajectory import PAPER_START, EndEffectorTrajectory, end_effector_path
-from systems.mobile_manipulator import (REFERENCE_ROBOT, AddMobileManipulator,
-                                        MobileManipulatorModel, reduced_velocity_matrix)
-from systems.support_forces import (SupportForces, quasi_static_support_force_gradient_of,
+from systems.mobile_manipulator import (REFERENCE_ROBOT, MobileManipulatorModel,
+                                        reduced_velocity_matrix)
+from systems.support_forces import (quasi_static_support_force_gradient_of,
                                     quasi_static_support_forces_of, tip_over_objective_gradient)
-from systems.wheel_constraints import WheelConstraints
 
 R, B = REFERENCE_ROBOT.wheel_radius, REFERENCE_ROBOT.half_track
 K_D, K_P = 10.0, 25.0  # paper gains
@@ -272,25 +272,19 @@ def test_ports_and_refusals():
 
 def build_closed_loop(trajectory, control_period=0.001, support=False, log_period=0.01,
                       **gains):
-    """Plant + WheelConstraints (+ SupportForces) + trajectory + controller."""
+    """Plant + WheelConstraints + SupportForces (logged if `support`) +
+    trajectory + controller."""
     builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    AddMobileManipulator(plant)
-    plant.Finalize()
-    wheels = builder.AddSystem(WheelConstraints(plant))
+    plant, wheels, forces = mobile_plant(builder)
     source = builder.AddSystem(trajectory)
     controller = builder.AddSystem(DlsGpmController(
         MobileManipulatorModel(), control_period=control_period, **gains))
     state = plant.get_state_output_port()
     actuation = controller.GetOutputPort("actuation")
     builder.Connect(state, controller.GetInputPort("plant_state"))
-    builder.Connect(state, wheels.GetInputPort("plant_state"))
     for name in ("x_d", "xdot_d", "xddot_d"):
         builder.Connect(source.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(actuation, plant.get_actuation_input_port())
-    builder.Connect(actuation, wheels.GetInputPort("actuation"))
-    builder.Connect(wheels.GetOutputPort("constraint_force"),
-                    plant.get_applied_generalized_force_input_port())
+    ConnectActuation(builder, actuation, plant, wheels)
     logs = {name: LogVectorOutput(controller.GetOutputPort(name), builder, log_period)
             for name in ("actuation", "qdot_dls", "task_error", "task_velocity_error",
                          "damping_factor", "sigma_min", "null_space_velocity_error")}
@@ -298,8 +292,6 @@ def build_closed_loop(trajectory, control_period=0.001, support=False, log_perio
     logs["residual"] = LogVectorOutput(wheels.GetOutputPort("constraint_residual"), builder,
                                        log_period)
     if support:
-        forces = builder.AddSystem(SupportForces())
-        builder.Connect(wheels.GetOutputPort("ground_wrench"), forces.GetInputPort("ground_wrench"))
         logs["support_forces"] = LogVectorOutput(forces.GetOutputPort("support_forces"),
                                                  builder, log_period)
     diagram = builder.Build()

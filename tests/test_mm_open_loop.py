@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from diagrams.__main__ import main
-from diagrams.mobile import BuildMobileOpenLoopDiagram, plot_mobile_open_loop
+from diagrams.mobile import BuildMobileOpenLoopDiagram
+from diagrams.plots import plot_mobile_open_loop
 from diagrams.run import KINDS, run_scenario
 from diagrams.scenario_io import ScenarioError, load_scenario, scenario_path
 from diagrams.simulate import load_results, simulate
@@ -28,8 +29,7 @@ STATIC_SPLIT = np.array([216.0925, 216.0925, 68.125])  # hand: lever rule, arm a
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("mm")
-    scenario_id, arrays, meta, results, figures = run_scenario("mm_open_loop", out, quiet=True)
-    return scenario_id, arrays, meta, results, figures
+    return run_scenario("mm_open_loop", out, quiet=True)
 
 
 def scenario(**overrides):
@@ -68,7 +68,7 @@ def test_controller_reference_is_smooth_and_holds_the_robot_at_rest():
 
 
 def test_results_file_has_the_standard_keys(run):
-    _, _, meta, results, _ = run
+    results = run.results_path
     arrays, meta_read = load_results(results)
     T = len(arrays["t"])
     assert T == 1001 and arrays["t"][-1] == pytest.approx(10.0)
@@ -82,7 +82,7 @@ def test_results_file_has_the_standard_keys(run):
 
 
 def test_rolling_without_slip(run):
-    _, arrays, _, _, _ = run
+    arrays = run.arrays
     q, v = arrays["q"], arrays["v"]
     c, s = np.cos(q[:, 2]), np.sin(q[:, 2])
     # A ξ̇ by hand from the logged state, and the system's own output.
@@ -98,7 +98,7 @@ def test_rolling_without_slip(run):
 def test_odometry_matches_the_plants_pose(run):
     """Dead reckoning from the wheel angles alone: heading exactly, position by
     arcs between samples (exact if the wheel-rate ratio is constant in a sample)."""
-    _, arrays, _, _, _ = run
+    arrays = run.arrays
     q = arrays["q"]
     dL, dR = np.diff(q[:, 3]), np.diff(q[:, 4])
     ds, dphi = 0.5 * R * (dL + dR), R / (2 * B) * (dR - dL)
@@ -114,7 +114,7 @@ def test_odometry_matches_the_plants_pose(run):
 
 
 def test_at_rest_static_split_then_motion_then_rest(run):
-    _, arrays, _, _, _ = run
+    arrays = run.arrays
     t, v, N = arrays["t"], arrays["v"], arrays["support_forces"]
     rest = t < 1.0
     assert not v[rest].any()  # static equilibrium: not even round-off motion
@@ -131,7 +131,7 @@ def test_at_rest_static_split_then_motion_then_rest(run):
 def test_support_forces_sum_to_weight_plus_vertical_inertial_forces(run):
     """Σ N = m (g + z̈_Cm), z_Cm from the spec's masses and the logged arm
     angles, z̈ by central differences."""
-    _, arrays, _, _, _ = run
+    arrays = run.arrays
     q, t = arrays["q"], arrays["t"]
     q2, q3 = q[:, 6], q[:, 7]
     z = (40 * 0.25 + 2 * 0.10 + 4 * 0.475 + 3 * (0.60 + 0.225 * np.sin(q2))
@@ -144,7 +144,7 @@ def test_support_forces_sum_to_weight_plus_vertical_inertial_forces(run):
 
 
 def test_figures_are_drawn_from_the_results_file(run, tmp_path):
-    scenario_id, _, _, results, figures = run
+    scenario_id, results, figures = run.scenario_id, run.results_path, run.figures
     names = {p.name for p in figures}
     for part in ("platform_path", "support_forces", "constraint_residual"):
         assert f"{scenario_id}_{part}.png" in names

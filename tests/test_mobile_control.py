@@ -15,7 +15,7 @@ def egpm_run(tmp_path_factory):
 
 
 def test_results_have_the_contract_keys(egpm_run):
-    _, arrays, meta, path, figures = egpm_run
+    arrays, meta, figures = egpm_run.arrays, egpm_run.meta, egpm_run.figures
     T = len(arrays["t"])
     for key, shape in [("task_error", (T, 3)), ("support_forces", (T, 3)),
                        ("objectives", (T, 2)), ("constraint_residual", (T, 3)),
@@ -26,7 +26,7 @@ def test_results_have_the_contract_keys(egpm_run):
 
 
 def test_null_basis_is_orthonormal_and_in_the_null_space_along_the_run(egpm_run):
-    _, arrays, _, _, _ = egpm_run
+    arrays = egpm_run.arrays
     kinematics = ClosedFormKinematics()
     for k in range(len(arrays["t"])):  # log times are control samples: exact
         _, J = kinematics(arrays["q"][k])
@@ -36,17 +36,16 @@ def test_null_basis_is_orthonormal_and_in_the_null_space_along_the_run(egpm_run)
 
 
 def test_wheel_constraints_hold_under_task_space_control(egpm_run):
-    _, arrays, _, _, _ = egpm_run
-    assert np.abs(arrays["constraint_residual"]).max() < 1e-6
+    assert np.abs(egpm_run.arrays["constraint_residual"]).max() < 1e-6
 
 
 def test_dls_baseline_is_one_yaml_field_away(tmp_path):
     # The same schema with `controller: dls_gpm`: the baseline's own outputs are
     # logged, the EGPM ones are not. The path starts at 0.42 m/s with the robot at
     # rest: the error peaks (30 mm measured) and then converges.
-    _, arrays, meta, _, _ = run_scenario("mm_dls_gpm_tuned", tmp_path, duration=1.0,
-                                         plots=False, quiet=True)
-    assert meta["completed"]
+    run = run_scenario("mm_dls_gpm_tuned", tmp_path, duration=1.0, plots=False, quiet=True)
+    arrays = run.arrays
+    assert run.completed
     assert "qdot_dls" in arrays and "null_basis" not in arrays
     e = np.linalg.norm(arrays["task_error"], axis=1)
     assert e.max() < 0.035 and e[-1] < 0.3 * e.max()
@@ -80,17 +79,16 @@ def test_one_rk2_step_per_control_period_is_as_accurate_as_tight_rk3(name):
 
 
 def test_printed_sign_term_is_reported_as_a_relay_without_discrete_margin(egpm_run):
-    _, _, meta, _, _ = egpm_run
-    (warning,) = [w for w in meta["warnings"] if w["type"] == "discrete_loop_margin"]
+    (warning,) = [w for w in egpm_run.meta["warnings"] if w["type"] == "discrete_loop_margin"]
     assert warning["time"] == 0.0 and warning["rows"] == [0, 1, 2, 3, 4]
-    assert meta["metrics"]["min_loop_margin"] == 0.0
+    assert egpm_run.metrics["min_loop_margin"] == 0.0
 
 
 def test_learning_scenario_keeps_its_discrete_margin_and_every_wheel_down(tmp_path):
-    _, arrays, meta, _, _ = run_scenario("mm_egpm_fuzzy_nn_learning", tmp_path, duration=0.5,
-                                         plots=False, quiet=True)
-    m = meta["metrics"]
-    assert meta["completed"] and not meta["warnings"]
+    run = run_scenario("mm_egpm_fuzzy_nn_learning", tmp_path, duration=0.5, plots=False,
+                       quiet=True)
+    arrays, m = run.arrays, run.metrics
+    assert run.completed and not run.meta["warnings"]
     assert m["control_steps"] == 501 and m["min_loop_margin"] > 1.0
     # Every control step, not the 10 ms samples: the minimum is at most theirs.
     assert 0.0 < m["min_support_force"] <= arrays["support_forces"].min() + 1e-9
@@ -102,8 +100,8 @@ def test_model_error_reaches_the_plant_only(tmp_path):
     # (1 + 1.8) g more; the DLS controller keeps the nominal model.
     from systems.mobile_manipulator import REFERENCE_ROBOT
 
-    _, arrays, meta, _, _ = run_scenario("mm_dls_gpm_model_error", tmp_path, duration=0.05,
-                                         plots=False, quiet=True)
+    arrays = run_scenario("mm_dls_gpm_model_error", tmp_path, duration=0.05, plots=False,
+                          quiet=True).arrays
     g = REFERENCE_ROBOT.gravity
     assert arrays["total_weight"][0] == pytest.approx((REFERENCE_ROBOT.total_mass + 2.8) * g)
     assert sum(arrays["static_support_forces"]) == pytest.approx(arrays["total_weight"][0])

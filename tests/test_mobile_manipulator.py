@@ -12,14 +12,13 @@ import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
+from conftest import constant_actuation, mobile_plant
 from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, MobileManipulatorModel,
                                         MobileManipulatorParameters, RobotDataError,
-                                        AddMobileManipulator, MakeMobileManipulatorPlant,
+                                        MakeMobileManipulatorPlant,
                                         constraint_bias, constraint_matrix, kinematic_matrix,
                                         reduced_velocity_matrix)
-from systems.wheel_constraints import WheelConstraints
 
 R, B = 0.10, 0.25  # spec: wheel radius, half track
 
@@ -233,16 +232,8 @@ def test_centre_of_mass_and_its_jacobian(model):
 
 def constrained_plant():
     builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    AddMobileManipulator(plant)
-    plant.Finalize()
-    wheels = builder.AddSystem(WheelConstraints(plant, drift_rate=0.0))
-    source = builder.AddSystem(ConstantVectorSource(np.zeros(5)))
-    builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
-    builder.Connect(source.get_output_port(), wheels.GetInputPort("actuation"))
-    builder.Connect(plant.get_state_output_port(), wheels.GetInputPort("plant_state"))
-    builder.Connect(wheels.GetOutputPort("constraint_force"),
-                    plant.get_applied_generalized_force_input_port())
+    plant, wheels, _ = mobile_plant(builder, drift_rate=0.0)
+    source = constant_actuation(builder, plant, wheels)
     diagram = builder.Build()
     return diagram, plant, source
 

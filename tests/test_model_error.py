@@ -12,17 +12,16 @@ import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
+from conftest import constant_actuation, mobile_plant
+from diagrams.uncertainty import ModelErrorConfig, Payload
 from systems import planar_arm
 from systems.mobile_manipulator import (ARM_LINK_NAMES, END_EFFECTOR_FRAME, REFERENCE_ROBOT,
-                                        URDF_PATH, AddMobileManipulator,
-                                        MakeMobileManipulatorPlant, MobileManipulatorModel)
+                                        URDF_PATH, MakeMobileManipulatorPlant,
+                                        MobileManipulatorModel)
 from systems.model_error import InvalidModelError, ModelError, urdf_with_model_error
 from systems.planar_arm import PAPER_ARM, AddPlanarArm
 from systems.rigid_body_tree import TreeModel
-from systems.support_forces import SupportForces
-from systems.wheel_constraints import WheelConstraints
 
 P = REFERENCE_ROBOT
 rng = np.random.default_rng(30)
@@ -177,22 +176,13 @@ def test_centre_of_mass_includes_the_payload_at_the_end_effector_plus_offset():
 # --- Support forces at rest ------------------------------------------------------------
 
 def support_forces_at_rest(model_error, zeta):
-    """N from WheelConstraints and SupportForces on the plant with model_error,
-    at rest at ζ with the arm held against gravity (checked: v̇ = 0)."""
+    """N from WheelConstraints and SupportForces on the plant with model_error
+    (a scenario's ModelErrorConfig), at rest at ζ with the arm held against
+    gravity (checked: v̇ = 0)."""
     builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    AddMobileManipulator(plant, P, model_error)
-    plant.Finalize()
-    wheels = builder.AddSystem(WheelConstraints(plant, P))
-    support = builder.AddSystem(SupportForces(P))
+    plant, wheels, support = mobile_plant(builder, model_error=model_error)
     _, tau_g = dynamics(plant, zeta)
-    source = builder.AddSystem(ConstantVectorSource(np.concatenate([[0.0, 0.0], -tau_g[5:]])))
-    builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
-    builder.Connect(source.get_output_port(), wheels.GetInputPort("actuation"))
-    builder.Connect(plant.get_state_output_port(), wheels.GetInputPort("plant_state"))
-    builder.Connect(wheels.GetOutputPort("constraint_force"),
-                    plant.get_applied_generalized_force_input_port())
-    builder.Connect(wheels.GetOutputPort("ground_wrench"), support.GetInputPort("ground_wrench"))
+    constant_actuation(builder, plant, wheels, np.concatenate([[0.0, 0.0], -tau_g[5:]]))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), zeta)
@@ -204,7 +194,7 @@ def support_forces_at_rest(model_error, zeta):
 def test_static_support_forces_carry_the_payload():
     m_p, zeta = 1.0, np.zeros(8)
     N0 = support_forces_at_rest(None, zeta)
-    N = support_forces_at_rest(ModelError(payload_mass=m_p), zeta)
+    N = support_forces_at_rest(ModelErrorConfig(Payload(mass=m_p)), zeta)
     np.testing.assert_allclose(N0, hand_static_split(mobile_parts(zeta[5:])), atol=1e-9)
     np.testing.assert_allclose(N, hand_static_split(mobile_parts(zeta[5:], m_p)), atol=1e-9)
     # The payload's weight at the tip x_E = a_x + l2 + l3 in front of the axle:
@@ -217,8 +207,8 @@ def test_static_support_forces_carry_the_payload():
     np.testing.assert_allclose(N - N0, [dN_front, dN_front, dN_C], atol=1e-9)
     # Elsewhere, with an offset and scaled links too.
     zeta, offset, s = random_zeta(), (0.1, 0.05, -0.02), (1.2, 0.9, 1.4)
-    N = support_forces_at_rest(ModelError(payload_mass=3.0, payload_offset=offset,
-                                          link_mass_scale=s), zeta)
+    N = support_forces_at_rest(ModelErrorConfig(Payload(3.0, list(offset)),
+                                                link_mass_scale=list(s)), zeta)
     np.testing.assert_allclose(N, hand_static_split(mobile_parts(zeta[5:], 3.0, offset, s)),
                                atol=1e-9)
 

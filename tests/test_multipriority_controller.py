@@ -96,14 +96,13 @@ def test_damped_run_keeps_main_task_and_sacrifices_the_third(planar_adaptive_dam
 
 
 def test_undamped_singularity_stops_with_time_and_keeps_results(tmp_path):
-    scenario_id, arrays, meta, path, _ = run_scenario(
-        "planar_adaptive", tmp_path, duration=11.0, plots=False, quiet=True)
-    assert not meta["completed"]
-    (event,) = meta["events"]
+    run = run_scenario("planar_adaptive", tmp_path, duration=11.0, plots=False, quiet=True)
+    assert not run.completed
+    (event,) = run.events
     assert event["type"] == "divergence"
     assert 8.0 < event["time"] < 11.0
     assert "joint" in event["message"] and f"{event['time']:.4f}" in event["message"]
-    saved, saved_meta = load_results(path)
-    assert saved_meta["events"] == meta["events"]
+    saved, saved_meta = load_results(run.results_path)
+    assert saved_meta["events"] == run.events
     assert saved["t"][-1] == pytest.approx(event["time"], abs=0.011)
     assert np.all(np.isfinite(saved["q"]))

@@ -50,13 +50,12 @@ def test_an_exception_inside_a_system_is_an_event_and_the_run_is_saved(tmp_path,
         exact(t, *args)
 
     monkeypatch.setattr(trajectories, "circle_and_ramp_references", failing)
-    _, arrays, meta, results, _ = run_scenario("planar_nonlinear", tmp_path, duration=1.0,
-                                               plots=False, quiet=True)
-    (event,) = meta["events"]
+    run = run_scenario("planar_nonlinear", tmp_path, duration=1.0, plots=False, quiet=True)
+    (event,) = run.events
     assert event["type"] == "exception" and "ZeroDivisionError: injected" in event["message"]
-    assert 0.3 < event["time"] < 0.31 and not meta["completed"]
-    saved, saved_meta = load_results(results)
-    assert saved_meta["events"] == meta["events"]
+    assert 0.3 < event["time"] < 0.31 and not run.completed
+    saved, saved_meta = load_results(run.results_path)
+    assert saved_meta["events"] == run.events
     assert 0.29 <= saved["t"][-1] <= 0.31
 
 

@@ -83,9 +83,10 @@ def test_a_singularity_during_the_run_is_an_event_naming_the_task(tmp_path):
     # of 0.25 is crossed on the way.
     path = variant(tmp_path, "planar_nonlinear", "duration: 8.0",
                    "duration: 3.0\nsingularity_threshold: 0.25")
-    _, arrays, meta, _, _ = run_scenario(path, tmp_path, plots=False, quiet=True)
-    assert exit_code(meta) == 1
-    (event,) = meta["events"]
+    run = run_scenario(path, tmp_path, plots=False, quiet=True)
+    arrays = run.arrays
+    assert exit_code(run.meta) == 1
+    (event,) = run.events
     assert event["type"] == "singularity" and event["task"] == "tasks[0], end_effector_position"
     assert event["sigma_min"] < 0.25 and "smallest singular value" in event["message"]
     sigma = planar_sigma(arrays["q"])
@@ -97,8 +98,9 @@ def test_a_mobile_singularity_during_the_run_is_an_event(tmp_path):
     # σ_min(J) is 0.0707 at rest and 0.0700 at 0.50 s in mm_dls_gpm_tuned.
     path = variant(tmp_path, "mm_dls_gpm_tuned", "duration: 20.0",
                    "duration: 1.0\nsingularity_threshold: 0.07")
-    _, arrays, meta, _, _ = run_scenario(path, tmp_path, plots=False, quiet=True)
-    (event,) = meta["events"]
+    run = run_scenario(path, tmp_path, plots=False, quiet=True)
+    arrays = run.arrays
+    (event,) = run.events
     assert event["type"] == "singularity" and event["task"] == "end-effector position"
     assert 0.4 < event["time"] < 0.6 and event["sigma_min"] < 0.07
     model = MobileManipulatorModel()  # J from the plant, not the closed form the check uses

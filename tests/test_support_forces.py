@@ -9,17 +9,15 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
+from conftest import constant_actuation, mobile_plant
 from diagrams.monitors import MakeLiftOffCheck
-from systems.mobile_manipulator import (REFERENCE_ROBOT, AddMobileManipulator,
-                                        MobileManipulatorModel, RobotDataError, kinematic_matrix)
+from systems.mobile_manipulator import (REFERENCE_ROBOT, MobileManipulatorModel, RobotDataError,
+                                        kinematic_matrix)
 from systems.support_forces import (SupportForces, quasi_static_support_force_gradient_of,
                                     quasi_static_support_forces, quasi_static_support_forces_of,
                                     support_matrix, tip_over_objective, tip_over_objective_gradient)
-from systems.wheel_constraints import WheelConstraints
 
 G = 9.81
 B, XC = 0.25, -0.45  # half track, castor x (spec)
@@ -59,18 +57,8 @@ def hand_holding_torques(q_arm):
 
 def build(threshold=0.0):
     builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    AddMobileManipulator(plant)
-    plant.Finalize()
-    wheels = builder.AddSystem(WheelConstraints(plant))
-    support = builder.AddSystem(SupportForces(lift_off_threshold=threshold))
-    source = builder.AddSystem(ConstantVectorSource(np.zeros(5)))
-    builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
-    builder.Connect(source.get_output_port(), wheels.GetInputPort("actuation"))
-    builder.Connect(plant.get_state_output_port(), wheels.GetInputPort("plant_state"))
-    builder.Connect(wheels.GetOutputPort("constraint_force"),
-                    plant.get_applied_generalized_force_input_port())
-    builder.Connect(wheels.GetOutputPort("ground_wrench"), support.GetInputPort("ground_wrench"))
+    plant, wheels, support = mobile_plant(builder, lift_off_threshold=threshold)
+    source = constant_actuation(builder, plant, wheels)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     return diagram, context, plant, support, source

@@ -140,10 +140,10 @@ def test_a_run_alone_gives_the_sweeps_arrays(local_sweep, tmp_path):
     the LocalCluster worker."""
     _, result = local_sweep
     row = read_csv(result.csv)[2]
-    _, alone, _, _, _ = run_scenario(
+    alone = run_scenario(
         "planar_adaptive", tmp_path, plots=False, quiet=True,
         overrides=[parse_set("duration=0.3"), parse_set(f"controller={row['controller']}"),
-                   parse_set(f"initial_estimate_scale={row['initial_estimate_scale']}")])
+                   parse_set(f"initial_estimate_scale={row['initial_estimate_scale']}")]).arrays
     assert_same_arrays(alone, arrays_of(result.csv.parent / "runs" / f"{row['run_id']}.npz"))
 
 

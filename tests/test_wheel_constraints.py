@@ -7,14 +7,14 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantVectorSource, Sine
+from pydrake.systems.primitives import Sine
 
-from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, AddMobileManipulator,
-                                        constraint_matrix, joint_damping, kinematic_matrix)
+from conftest import constant_actuation, mobile_plant
+from diagrams.mobile import ConnectActuation
+from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, constraint_matrix,
+                                        joint_damping, kinematic_matrix)
 from systems.wheel_constraints import WheelConstraints
 
 R, B = 0.10, 0.25
@@ -28,23 +28,15 @@ def hand_bias(x):
     return w * np.array([-(c * xd + s * yd), -s * xd + c * yd, -s * xd + c * yd])
 
 
-def build(actuation_source=None, drift_rate=10.0, urdf_text=None):
+def build(actuation_source=None, drift_rate=10.0, urdf=""):
+    """The scenarios' plant wiring (reference robot, or the URDF at `urdf`)
+    driven by `actuation_source` (default: a settable zero actuation)."""
     builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    if urdf_text is None:
-        AddMobileManipulator(plant)
-    else:
-        Parser(plant).AddModelsFromString(urdf_text, "urdf")
-        for name in ("arm_joint1", "arm_joint2", "arm_joint3"):  # as AddMobileManipulator does
-            plant.GetJointByName(name).set_position_limits([-np.inf], [np.inf])
-    plant.Finalize()
-    wheels = builder.AddSystem(WheelConstraints(plant, drift_rate=drift_rate))
-    source = builder.AddSystem(actuation_source or ConstantVectorSource(np.zeros(5)))
-    builder.Connect(source.get_output_port(0), plant.get_actuation_input_port())
-    builder.Connect(source.get_output_port(0), wheels.GetInputPort("actuation"))
-    builder.Connect(plant.get_state_output_port(), wheels.GetInputPort("plant_state"))
-    builder.Connect(wheels.GetOutputPort("constraint_force"),
-                    plant.get_applied_generalized_force_input_port())
+    plant, wheels, _ = mobile_plant(builder, drift_rate, urdf=urdf)
+    if actuation_source is None:
+        return builder, plant, wheels, constant_actuation(builder, plant, wheels)
+    source = builder.AddSystem(actuation_source)
+    ConnectActuation(builder, source.get_output_port(0), plant, wheels)
     return builder, plant, wheels, source
 
 
@@ -124,13 +116,15 @@ def test_ground_wrench_is_the_plants_reaction_at_the_base_joint():
                                    expected, atol=1e-9 * 51.0 * 9.81)
 
 
-def test_constraint_force_accounts_for_joint_damping():
+def test_constraint_force_accounts_for_joint_damping(tmp_path):
     """The same with joint damping on every joint: τ_all has what the plant has."""
     text = URDF_PATH.read_text()
     for joint in ("left_wheel_joint", "right_wheel_joint", "arm_joint1", "arm_joint2", "arm_joint3"):
         end = text.index("</joint>", text.index(f'<joint name="{joint}"'))
         text = text[:end] + '<dynamics damping="0.7"/>' + text[end:]
-    builder, plant, wheels, source = build(drift_rate=5.0, urdf_text=text)
+    urdf = tmp_path / "damped.urdf"
+    urdf.write_text(text)
+    builder, plant, wheels, source = build(drift_rate=5.0, urdf=urdf)
     assert np.count_nonzero(joint_damping(plant)) == 5
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
