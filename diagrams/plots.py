@@ -140,7 +140,8 @@ def plot_mobile_open_loop(arrays, meta, out_dir, stem):
             ax.plot(*np.vstack([tri, tri[:1]]).T, color="C1", lw=0.8)
             ax.plot(tri[:2, 0], tri[:2, 1], "ks", ms=3)
             ax.plot(tri[2, 0], tri[2, 1], "o", color="C1", ms=3)
-        ax.annotate(f"{t[k]:.1f} s", q[k, :2], fontsize=7, xytext=(3, 3), textcoords="offset points")
+        ax.annotate(f"{t[k]:.1f} s", q[k, :2], fontsize=7, xytext=(3, 3),
+                    textcoords="offset points")
     for event in events:
         k = min(np.searchsorted(t, event["time"]), len(t) - 1)
         ax.plot(q[k, 0], q[k, 1], "rx", ms=8, label=f"{event['type']} ({event.get('wheel', '')})")

@@ -1,6 +1,12 @@
-"""The report's verdict sentences are generated from the metrics they quote."""
+"""The report's verdict sentences, tables and planar readings are generated
+from the metrics and arrays they quote; objectives are read by name."""
 
-from diagrams.report import comparison_sentences
+import numpy as np
+import pytest
+
+from diagrams.metrics import control_step_metrics
+from diagrams.plots import objective_column
+from diagrams.report import _mobile_row, _mobile_section, _planar_metrics, comparison_sentences
 
 
 def run(completed, rms, late, w2, N, t_end=20.0, events=()):
@@ -35,3 +41,79 @@ def test_a_run_stopped_before_its_first_step_still_gets_a_sentence():
                 "events": [{"message": "at t = 0.0000 s: castor wheel lifts off"}]}
     (line,) = comparison_sentences(run(True, 0.003, 6e-4, -9000.0, 9.0), at_start, "model error")
     assert "DLS stops at 0.00 s" in line and "RMS error nan m" in line
+
+
+# --- Tables and sentences from the metrics, objectives in a non-default order ----------
+
+H = 1e-3  # s, the control period
+
+
+def mobile_meta(steps, names, rtf=2.0):
+    """A completed 20 s run's meta, its metrics from the control-step arrays."""
+    t = np.arange(0.0, 20.0 + H / 2, H)
+    return {"completed": True, "simulated_time": 20.0, "events": [], "warnings": [],
+            "real_time_factor": rtf, "metrics": control_step_metrics(t, steps(t), names)}
+
+
+def steps_of(error_scale, castor_low):
+    """Step arrays with w1 (manipulability) in column 1, after tip-over: its
+    minimum 0.09 at t = 3 s; w2 = −(t − 10)²; the castor lowest at t = 5 s."""
+    def steps(t):
+        w2 = -(t - 10.0) ** 2
+        return {"position_error": np.column_stack([error_scale * np.exp(-t), 0 * t, 0 * t]),
+                "tau": np.column_stack([np.sin(t)] * 5),
+                "support_forces": np.column_stack(
+                    [300 + 0 * t, 300 + 0 * t, castor_low + 10.0 * (t - 5.0) ** 2]),
+                "tip_over_objective": w2[:, None],
+                "objectives": np.column_stack([w2, 0.09 + 0.01 * (t - 3.0) ** 2])}
+    return steps
+
+
+def test_mobile_report_reads_each_objective_by_name():
+    names = ("tip_over", "manipulability")
+    rannc = mobile_meta(steps_of(0.01, 50.0), names)
+    dls = mobile_meta(steps_of(0.02, 80.0), names)
+    m = rannc["metrics"]
+    assert m["min_w1"] == pytest.approx(0.09, abs=1e-9) and m["min_w1_time"] == pytest.approx(3.0)
+    assert m["min_w2"] == pytest.approx(-100.0) and m["min_support_force_wheel"] == 2
+    row = _mobile_row("mm_egpm_fuzzy_nn_learning", rannc)
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[:3] == ["mm_egpm_fuzzy_nn_learning", "yes", "20.00"]
+    assert cells[4] == "50.0 (castor, 5.000 s)"
+    assert cells[5] == "-100" and cells[6] == f"{-4.0 / 3.0:.0f}"  # min w2, mean over 8–12 s
+    assert cells[-1] == "none" and cells[-2] == "2.0"
+    lines = _mobile_section({"mm_egpm_fuzzy_nn_learning": ({}, rannc),
+                             "mm_dls_gpm_tuned": ({}, dls)})
+    text = "\n".join(lines)
+    assert f"RMS error {m['rms_position_error']:.3g} m for RANNC" in text
+    assert "With exact model, RANNC tracks better over the whole run (as the paper says)" in text
+    assert "lowest support force 50.0 against 80.0 N" in text
+
+
+def test_objectives_figure_takes_w1_by_name():
+    t = np.linspace(0.0, 1.0, 5)
+    arrays = {"objectives": np.column_stack([-t, 1.0 + t])}
+    meta = {"info": {"objective_names": ["tip_over", "manipulability"]}}
+    np.testing.assert_array_equal(objective_column(arrays, meta, "manipulability"), 1.0 + t)
+    np.testing.assert_array_equal(objective_column(arrays, meta, "tip_over"), -t)
+    assert objective_column(arrays, meta, "joint_limits") is None
+
+
+def test_planar_metrics_against_a_hand_computation():
+    t = np.round(np.arange(0.0, 11.0 + 1e-9, 0.01), 10)
+    e = np.column_stack([0.1 * np.exp(-t), -0.2 * np.exp(-t), 0.3 * np.exp(-2 * t),
+                         0.4 * np.exp(-t / 2)])
+    V = np.exp(-t) + 0.01 * (t > 2.0)  # one rise of 0.01 at 2 s
+    q = np.zeros((len(t), 4))
+    q[:, 2] = 1.0 - 0.05 * t  # |q3| after 8 s smallest at the end, 0.45
+    a_true = np.arange(1.0, 19.0)
+    arrays = {"t": t, "task_error": e, "lyapunov": V[:, None], "q": q,
+              "a_hat": np.tile(0.5 * a_true, (len(t), 1)), "a_true": a_true}
+    k = _planar_metrics(arrays, {"completed": True, "real_time_factor": 3.0})
+    k8 = int(np.flatnonzero(t == 8.0)[0])
+    np.testing.assert_array_equal(k["e8"], np.abs(e[k8]))
+    np.testing.assert_array_equal(k["e_end"], np.abs(e[-1]))
+    assert k["V_rise"] == pytest.approx((V[201] - V[200]) / V[0])
+    assert k["main_peak_late"] == pytest.approx(np.abs(e[k8 + 1:, :2]).max())
+    assert k["q3_min_late"] == pytest.approx(0.45)
+    np.testing.assert_allclose(k["estimate_error"], 0.5)
