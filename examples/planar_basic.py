@@ -35,7 +35,8 @@ def main(argv=None):
     # field is checked here (ScenarioError, one line naming the field).
     scenario_id, scenario = load_scenario("planar_adaptive", SCHEMAS)
     scenario = with_duration(scenario, args.duration)
-    # The Drake Diagram: trajectories → resolver → controller → MultibodyPlant.
+    # The Drake Diagram: trajectories → resolver → controller → MultibodyPlant
+    # (a diagrams.simulate.BuiltDiagram: the Diagram, its plant, the loggers).
     built = BuildPlanarDiagram(scenario)
     # arrays: the loggers' samples by results key (t, q, v, tau, task_error, …).
     arrays, meta = simulate(built, scenario, scenario_id, quiet=True)
