@@ -10,18 +10,40 @@ and p_0 = (0.95, 0, 0.60) m (the end effector's position with every joint at
 zero), in the world frame. Its derivatives are exact.
 """
 
+import dataclasses as dc
 import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-PAPER_START = (0.95, 0.0, 0.60)
+
+@dc.dataclass
+class EndEffectorPath:
+    """p_d(t) = p_0 + [v t, A_y sin(ω_y t), A_z sin(ω_z t)], the spec's values
+    (the paper's figure shows a "sine-like spatial trajectory")."""
+
+    # p_0 (m): the end effector's position with every joint at zero.
+    start: list[float] = dc.field(default_factory=lambda: [0.95, 0.0, 0.60])
+    # v (m/s).
+    speed: float = 0.25
+    # A_y (m), ω_y (rad/s).
+    amplitude_y: float = 1.0
+    rate_y: float = math.pi / 10
+    # A_z (m), ω_z (rad/s).
+    amplitude_z: float = 0.15
+    rate_z: float = math.pi / 5
 
 
-def end_effector_path(t, p0=PAPER_START, speed=0.25, amplitude_y=1.0, rate_y=math.pi / 10,
-                      amplitude_z=0.15, rate_z=math.pi / 5):
-    """(p_d, ṗ_d, p̈_d) at time t (s), as the rows of a (3, 3) array."""
+_SPEC_PATH = EndEffectorPath()
+PAPER_START = tuple(_SPEC_PATH.start)
+
+
+def end_effector_path(t, p0=PAPER_START, speed=_SPEC_PATH.speed,
+                      amplitude_y=_SPEC_PATH.amplitude_y, rate_y=_SPEC_PATH.rate_y,
+                      amplitude_z=_SPEC_PATH.amplitude_z, rate_z=_SPEC_PATH.rate_z):
+    """(p_d, ṗ_d, p̈_d) at time t (s), as the rows of a (3, 3) array (the
+    arguments as EndEffectorPath's fields; its values by default)."""
     sy, cy = math.sin(rate_y * t), math.cos(rate_y * t)
     sz, cz = math.sin(rate_z * t), math.cos(rate_z * t)
     return np.array([
@@ -34,7 +56,7 @@ def end_effector_path(t, p0=PAPER_START, speed=0.25, amplitude_y=1.0, rate_y=mat
 class EndEffectorTrajectory(LeafSystem):
     """Source of the desired end-effector position and its two derivatives.
 
-    Args:
+    Args (EndEffectorPath's values by default):
         p0: start point p_0 (m).
         speed: forward speed v along x (m/s).
         amplitude_y, rate_y: lateral sine A_y (m), ω_y (rad/s).
@@ -49,8 +71,9 @@ class EndEffectorTrajectory(LeafSystem):
         - xddot_d
     """
 
-    def __init__(self, p0=PAPER_START, speed=0.25, amplitude_y=1.0, rate_y=math.pi / 10,
-                 amplitude_z=0.15, rate_z=math.pi / 5):
+    def __init__(self, p0=PAPER_START, speed=_SPEC_PATH.speed,
+                 amplitude_y=_SPEC_PATH.amplitude_y, rate_y=_SPEC_PATH.rate_y,
+                 amplitude_z=_SPEC_PATH.amplitude_z, rate_z=_SPEC_PATH.rate_z):
         super().__init__()
         p0 = tuple(float(c) for c in p0)
         if len(p0) != 3:
