@@ -57,7 +57,7 @@ def run(name, duration, simulator_config=None, num_hidden=None):
     if simulator_config is not None:
         scenario.simulator_config = simulator_config
     if num_hidden is not None:
-        scenario.rannc.num_hidden = num_hidden
+        scenario.controller.num_hidden = num_hidden
     return simulate(KINDS[scenario.kind].build(scenario), scenario, scenario_id, quiet=True)
 
 

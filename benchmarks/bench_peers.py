@@ -118,12 +118,13 @@ class Controller:
         self.regressor = PlanarRegressor(PAPER_ARM.lengths)
         self.a_true = lumped_parameters(PAPER_ARM)
         self.G_true = self.regressor.mass_matrix_metric(self.a_true)
-        self.a_hat = scenario.initial_estimate_scale * self.a_true
-        self.K = np.asarray(scenario.K, float)
-        self.k1 = float(scenario.k1)
-        self.Gamma = np.asarray(scenario.Gamma, float)
+        c = scenario.controller
+        self.a_hat = c.initial_estimate_scale * self.a_true
+        self.K = np.asarray(c.K, float)
+        self.k1 = float(c.k1)
+        self.adaptive = c.name == "adaptive"
+        self.Gamma = np.asarray(c.Gamma if self.adaptive else np.ones(len(self.a_true)), float)
         self.m1 = dims[0]
-        self.adaptive = scenario.controller == "adaptive"
         self.tau = np.empty(self.n)
         self._a_next = np.empty_like(self.a_hat)
 

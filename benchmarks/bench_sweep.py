@@ -3,7 +3,7 @@ processes, the scaling efficiency, and the peak RSS of one worker.
 
     python benchmarks/bench_sweep.py [--runs 12] [--duration 4]
 
-The sweep is planar_adaptive over `--runs` values of initial_estimate_scale,
+The sweep is planar_adaptive over `--runs` values of controller.initial_estimate_scale,
 each run `--duration` s of simulated time. Each cluster is started and
 warmed (one short run per worker loads the compiled kernels) before the
 timed sweep, which reaches it through --scheduler: the numbers leave out the
@@ -29,7 +29,7 @@ def sweep_file(folder, runs, duration):
     scales = ", ".join(f"{s:.4f}" for s in np.linspace(0.3, 1.5, runs))
     path = Path(folder) / f"bench_{runs}_{duration:g}.yaml"
     path.write_text(f"base: planar_adaptive\nduration: {duration}\n"
-                    f"vary:\n  initial_estimate_scale: [{scales}]\n")
+                    f"vary:\n  controller.initial_estimate_scale: [{scales}]\n")
     return str(path)
 
 

@@ -4,7 +4,7 @@ results file, figures and a summary.
   python -m diagrams planar_adaptive --out out
   python -m diagrams my_scenario.yaml --duration 2 --no-plots
   python -m diagrams planar_adaptive_damped --meshcat
-  python -m diagrams planar_adaptive --set controller=nonlinear --set tasks.0.gain=[8, 8]
+  python -m diagrams planar_adaptive --set 'controller=!Nonlinear' --set tasks.0.gain=[8, 8]
   python -m diagrams reproduce --out out
   python -m diagrams sweep seed001_parameter_error --out sweep --workers 2
 

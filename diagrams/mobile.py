@@ -19,15 +19,15 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
-from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
 from diagrams.monitors import MakeLiftOffCheck
+from diagrams.scenario_base import Scenario
 from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
-                                  require_positive, require_run_fields)
-from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
+                                  require_positive)
+from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
 from systems.mobile_manipulator import (ARM_LINK_NAMES, REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
@@ -88,19 +88,10 @@ class MobileRobotConfig:
 
 
 @dc.dataclass
-class MobileRun:
-    """The fields every mobile-manipulator scenario has."""
+class MobileRun(Scenario):
+    """The fields every mobile-manipulator scenario has (and those of
+    diagrams.scenario_base.Scenario)."""
 
-    # Scenario family; selects the schema.
-    kind: str = ""
-    # One line for the report.
-    description: str = ""
-    # Simulated time (s).
-    duration: float = 10.0
-    # Control period h of the controller (s).
-    control_period: float = 0.001
-    # Period of the signal loggers (s).
-    log_period: float = 0.01
     # The robot.
     robot: MobileRobotConfig = dc.field(default_factory=MobileRobotConfig)
     # α, the wheel constraints' drift-correction rate (1/s): A ξ̇ decays as e^(−α t).
@@ -110,21 +101,13 @@ class MobileRun:
     # How often the lift-off check evaluates the support forces (s of
     # simulated time); 0 checks after every integration step.
     lift_off_check_period: float = 0.0
-    # A run whose joint speed exceeds this (rad/s), or turns non-finite, is
-    # stopped and reported as diverged.
-    max_joint_speed: float = 50.0
-    # Integrator and accuracy of the continuous plant.
-    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
-    # The simulated plant's departure from the robot data the controllers use.
-    model_error: ModelErrorConfig = dc.field(default_factory=ModelErrorConfig)
 
-    def validate_run(self):
+    def validate_run(self, num_links=len(ARM_LINK_NAMES)):
         """Checks the common fields; ScenarioError naming the field."""
-        require_run_fields(self)
+        super().validate_run(num_links)
         self.robot.check_plant()
         require_nonnegative("drift_rate", self.drift_rate)
         require_nonnegative("lift_off_check_period", self.lift_off_check_period)
-        self.model_error.validate(len(ARM_LINK_NAMES))
 
 
 @dc.dataclass

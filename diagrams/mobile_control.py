@@ -7,12 +7,13 @@ Drake diagram: EGPM + fuzzy planner + RANNC, or the DLS-GPM baseline.
                        AdaptiveNeuralController ──► MultibodyPlant ◄── WheelConstraints ─────────┘
                        (or DlsGpmController, fed by EndEffectorTrajectory)
 
-`controller: rannc` or `controller: dls_gpm` swaps the controller (and the
-EGPM/planner chain that only RANNC uses); the objectives are logged in both.
+`controller: !Rannc {…}` or `controller: !DlsGpm {…}` swaps the controller
+(and the EGPM/planner chain that only RANNC uses); the objectives are logged
+in both.
 """
 
 import dataclasses as dc
-import math
+import typing
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
@@ -30,20 +31,22 @@ from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
 from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
                                                 effective_gains)
+from systems.dls_gpm_controller import (PAPER_ALPHA, PAPER_DELTA, PAPER_K_D, PAPER_K_P,
+                                        PAPER_LAMBDA_MAX)
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
-from systems.end_effector_trajectory import EndEffectorTrajectory
+from systems.end_effector_trajectory import (EndEffectorPath, EndEffectorTrajectory,
+                                             end_effector_path)
 from systems.fuzzy_self_motion_planner import DISTRIBUTIONS, FuzzySelfMotionPlanner
 from systems.mobile_manipulator import (ARM, NUM_POSITIONS, NUM_REDUCED, PHI, WHEELS,
                                         ClosedFormCentreOfMass, ClosedFormKinematics,
                                         MobileManipulatorModel)
-from systems.secondary_objectives import (ObjectiveModel, ObjectiveSet, ObjectiveSpec,
-                                          SecondaryObjectives, build_objectives,
-                                          check_objective_specs)
+from systems.secondary_objectives import (OBJECTIVE_SPECS, ManipulabilitySpec, ObjectiveModel,
+                                          ObjectiveSet, ObjectiveSpec, SecondaryObjectives,
+                                          TipOverSpec, build_objectives, check_objective_specs)
 from systems.small_linalg import smallest_singular_value
 from systems.support_forces import QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
 
-CONTROLLERS = ("rannc", "dls_gpm")
 NETWORK_INPUTS = ("paper", "normalised")
 # The objectives `objective_model` gives the reference robot what they need for
 # (obstacle_distance needs critical points and obstacles, which it has not).
@@ -58,26 +61,11 @@ REDUCED_SPEEDS = [WHEELS.start, WHEELS.start + 1, ARM.start, ARM.start + 1, ARM.
 
 
 @dc.dataclass
-class EndEffectorPath:
-    """p_d(t) = p_0 + [v t, A_y sin(ω_y t), A_z sin(ω_z t)] (ours; the paper's
-    figure shows a "sine-like spatial trajectory")."""
+class Rannc:
+    """EGPM + fuzzy self-motion planner + the robust adaptive neural-network
+    controller (paper Sec. IV), with the paper's gains."""
 
-    # p_0 (m): the end effector's position with every joint at zero.
-    start: list[float] = dc.field(default_factory=lambda: [0.95, 0.0, 0.60])
-    # v (m/s).
-    speed: float = 0.25
-    # A_y (m), ω_y (rad/s).
-    amplitude_y: float = 1.0
-    rate_y: float = math.pi / 10
-    # A_z (m), ω_z (rad/s).
-    amplitude_z: float = 0.15
-    rate_z: float = math.pi / 5
-
-
-@dc.dataclass
-class RanncGains:
-    """Gains of the robust adaptive neural-network controller (paper Sec. IV)."""
-
+    name: typing.ClassVar[str] = "rannc"  # of the controller system and the diagram
     # N_h, hidden units of each of the five networks.
     num_hidden: int = 200
     # Diagonals of Λ (1/s), K_P, K_I, K (robust sign term), five entries each.
@@ -103,40 +91,6 @@ class RanncGains:
     # Scales of ẋ_Ed (m/s or rad/s) and ẍ_Ed (m/s² or rad/s²) in "normalised".
     velocity_scale: float = 1.0
     acceleration_scale: float = 1.0
-
-
-@dc.dataclass
-class DlsGains:
-    """Gains of the DLS model-based controller with classic GPM (Eqs. 32, 33)."""
-
-    # α, gradient-projection gain on ∂w2/∂q.
-    alpha: float = 0.1
-    # Diagonals of K_D (1/s) and K_P (1/s²).
-    K_D: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
-    K_P: list[float] = dc.field(default_factory=lambda: [25.0] * 3)
-    # δ, σ_min threshold of the damping, and λ_max.
-    delta: float = 0.05
-    lambda_max: float = 0.07
-    # K_N of our null-space velocity term (I − J^#J) K_N (q̇_dls − q̇); 0: the
-    # printed law.
-    K_N: float = 0.0
-
-
-@dc.dataclass
-class MobileControlScenario(MobileRun):
-    """A task-space run of the mobile manipulator, each field overridable
-    (the common fields are MobileRun's)."""
-
-    kind: str = "mobile_control"
-    duration: float = 20.0
-    # Desired end-effector path.
-    path: EndEffectorPath = dc.field(default_factory=EndEffectorPath)
-    # "rannc" (EGPM + fuzzy planner + RANNC) or "dls_gpm" (the baseline).
-    controller: str = "rannc"
-    # Secondary objectives, in order (EGPM gives each one null direction):
-    # names from systems.secondary_objectives.OBJECTIVES with their parameters.
-    objectives: list[ObjectiveSpec] = dc.field(default_factory=lambda: [
-        ObjectiveSpec("manipulability", {"w1_safe": 0.1}), ObjectiveSpec("tip_over", {})])
     # EGPM null-space blocks: "procrustes" (continuous, ours) or "raw_svd" (paper).
     null_space_continuity: str = "procrustes"
     # a_si, the fuzzy planner's task weights (paper: 0.5, 0.5).
@@ -155,8 +109,78 @@ class MobileControlScenario(MobileRun):
     # How often the discrete-loop margin of RANNC is evaluated along the run
     # (s; it is also evaluated at t = 0). A margin below 1 is a warning in meta.
     loop_margin_check_period: float = 0.01
-    rannc: RanncGains = dc.field(default_factory=RanncGains)
-    dls: DlsGains = dc.field(default_factory=DlsGains)
+
+    def validate(self, field, num_objectives):
+        """ScenarioError naming `field`.<name>, with num_objectives secondary objectives."""
+        require_positive(f"{field}.num_hidden", self.num_hidden)
+        require_at_most(f"{field}.num_hidden", self.num_hidden, MAX_HIDDEN)
+        require_nonnegative(f"{field}.seed", self.seed)
+        for name in ("Lambda", "K_P", "K_I", "K"):
+            require_length(f"{field}.{name}", getattr(self, name), NUM_REDUCED)
+            require_positive(f"{field}.{name}", getattr(self, name))
+        require_positive(f"{field}.gamma", self.gamma)
+        require_positive(f"{field}.weight_scale", self.weight_scale)
+        require_nonnegative(f"{field}.boundary_layer", self.boundary_layer)
+        require_choice(f"{field}.inputs", self.inputs, NETWORK_INPUTS)
+        require_positive(f"{field}.velocity_scale", self.velocity_scale)
+        require_positive(f"{field}.acceleration_scale", self.acceleration_scale)
+        require_choice(f"{field}.null_space_continuity", self.null_space_continuity,
+                       NULL_SPACE_CONTINUITY)
+        require_length(f"{field}.planner_weights", self.planner_weights, num_objectives)
+        require_positive(f"{field}.planner_weights", self.planner_weights)
+        require_positive(f"{field}.self_motion_speed_scale", self.self_motion_speed_scale)
+        require_choice(f"{field}.planner_distribution", self.planner_distribution,
+                       DISTRIBUTIONS)
+        require_nonnegative(f"{field}.xddot_sd_filter_time_constant",
+                            self.xddot_sd_filter_time_constant)
+        require_positive(f"{field}.loop_margin_check_period", self.loop_margin_check_period)
+
+
+@dc.dataclass
+class DlsGpm:
+    """The DLS model-based controller with classic GPM (Eqs. 32, 33), with the
+    paper's gains (systems.dls_gpm_controller)."""
+
+    name: typing.ClassVar[str] = "dls_gpm"  # of the controller system and the diagram
+    # α, gradient-projection gain on ∂w2/∂q.
+    alpha: float = PAPER_ALPHA
+    # Diagonals of K_D (1/s) and K_P (1/s²).
+    K_D: list[float] = dc.field(default_factory=lambda: [PAPER_K_D] * 3)
+    K_P: list[float] = dc.field(default_factory=lambda: [PAPER_K_P] * 3)
+    # δ, σ_min threshold of the damping, and λ_max.
+    delta: float = PAPER_DELTA
+    lambda_max: float = PAPER_LAMBDA_MAX
+    # K_N of our null-space velocity term (I − J^#J) K_N (q̇_dls − q̇); 0: the
+    # printed law.
+    K_N: float = 0.0
+
+    def validate(self, field, num_objectives):
+        """ScenarioError naming `field`.<name>."""
+        require_nonnegative(f"{field}.alpha", self.alpha)
+        for name in ("K_D", "K_P"):
+            require_length(f"{field}.{name}", getattr(self, name), 3)
+            require_positive(f"{field}.{name}", getattr(self, name))
+        require_positive(f"{field}.delta", self.delta)
+        require_nonnegative(f"{field}.lambda_max", self.lambda_max)
+        require_nonnegative(f"{field}.K_N", self.K_N)
+
+
+@dc.dataclass
+class MobileControlScenario(MobileRun):
+    """A task-space run of the mobile manipulator, each field overridable
+    (the common fields are MobileRun's)."""
+
+    kind: str = "mobile_control"
+    duration: float = 20.0
+    # Desired end-effector path.
+    path: EndEffectorPath = dc.field(default_factory=EndEffectorPath)
+    # The controller, its gains (and chain): !Rannc (EGPM + fuzzy planner +
+    # RANNC) or !DlsGpm (the baseline).
+    controller: typing.Union[Rannc, DlsGpm] = dc.field(default_factory=Rannc)
+    # Secondary objectives, in order (EGPM gives each one null direction):
+    # specs of systems.secondary_objectives.ObjectiveSpec, with their parameters.
+    objectives: list[ObjectiveSpec] = dc.field(default_factory=lambda: [
+        ManipulabilitySpec(w1_safe=0.1), TipOverSpec()])
     # An end-effector Jacobian J (3×5) whose smallest singular value falls below
     # this is singular: refused at the start, a `singularity` event during the
     # run (checked every log_period; 0: no check).
@@ -165,7 +189,6 @@ class MobileControlScenario(MobileRun):
     def validate(self):
         self.validate_run()
         require_length("path.start", self.path.start, 3)
-        require_choice("controller", self.controller, CONTROLLERS)
         if len(self.objectives) != NUM_REDUCED - 3:
             raise ScenarioError(f"field 'objectives' must list {NUM_REDUCED - 3} objectives "
                                 f"(one per null direction), got {len(self.objectives)}")
@@ -175,40 +198,14 @@ class MobileControlScenario(MobileRun):
             raise ScenarioError(f"field 'objectives': {e}") from None
         for k, spec in enumerate(specs):
             if spec.name not in ROBOT_OBJECTIVES:
-                raise ScenarioError(f"field 'objectives[{k}].name': {spec.name!r} is not "
-                                    f"available on this robot (one of "
-                                    f"{', '.join(ROBOT_OBJECTIVES)})")
-            for name, value in spec.params.items():
-                require_positive(f"objectives[{k}].params.{name}", value)
-        require_choice("null_space_continuity", self.null_space_continuity,
-                       NULL_SPACE_CONTINUITY)
-        require_length("planner_weights", self.planner_weights, len(self.objectives))
-        require_positive("planner_weights", self.planner_weights)
-        require_positive("self_motion_speed_scale", self.self_motion_speed_scale)
-        require_choice("planner_distribution", self.planner_distribution, DISTRIBUTIONS)
-        require_nonnegative("xddot_sd_filter_time_constant", self.xddot_sd_filter_time_constant)
-        require_positive("loop_margin_check_period", self.loop_margin_check_period)
-        g = self.rannc
-        require_positive("rannc.num_hidden", g.num_hidden)
-        require_at_most("rannc.num_hidden", g.num_hidden, MAX_HIDDEN)
-        require_nonnegative("rannc.seed", g.seed)
-        for name in ("Lambda", "K_P", "K_I", "K"):
-            require_length(f"rannc.{name}", getattr(g, name), NUM_REDUCED)
-            require_positive(f"rannc.{name}", getattr(g, name))
-        require_positive("rannc.gamma", g.gamma)
-        require_positive("rannc.weight_scale", g.weight_scale)
-        require_nonnegative("rannc.boundary_layer", g.boundary_layer)
-        require_choice("rannc.inputs", g.inputs, NETWORK_INPUTS)
-        require_positive("rannc.velocity_scale", g.velocity_scale)
-        require_positive("rannc.acceleration_scale", g.acceleration_scale)
-        d = self.dls
-        require_nonnegative("dls.alpha", d.alpha)
-        for name in ("K_D", "K_P"):
-            require_length(f"dls.{name}", getattr(d, name), 3)
-            require_positive(f"dls.{name}", getattr(d, name))
-        require_positive("dls.delta", d.delta)
-        require_nonnegative("dls.lambda_max", d.lambda_max)
-        require_nonnegative("dls.K_N", d.K_N)
+                raise ScenarioError(f"field 'objectives[{k}]': !{type(spec).__name__} is not "
+                                    f"available on this robot (one of " + ", ".join(
+                                        f"!{OBJECTIVE_SPECS[n].__name__}"
+                                        for n in ROBOT_OBJECTIVES) + ")")
+            for parameter in dc.fields(spec):
+                require_positive(f"objectives[{k}].{parameter.name}",
+                                 getattr(spec, parameter.name))
+        self.controller.validate("controller", len(self.objectives))
         require_nonnegative("singularity_threshold", self.singularity_threshold)
         check_start(self)
 
@@ -278,7 +275,7 @@ def MakeObjectiveSet(scenario, objectives=None):
     robot = objective_model(MobileManipulatorModel(params), ClosedFormKinematics(params))
     built = []
     for entry in scenario.objectives if objectives is None else objectives:
-        if isinstance(entry, (str, ObjectiveSpec)):
+        if isinstance(entry, (str, *OBJECTIVE_SPECS.values())):
             try:
                 entry, = build_objectives([entry], robot).objectives
             except ValueError as e:
@@ -297,14 +294,15 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         meshcat: a pydrake Meshcat to show the run in, or None.
         trajectory, resolver, planner, controller, objectives: systems used
             instead of the ones the scenario names, each with the ports of its
-            role in diagrams.roles.MOBILE_ROLES (controller: rannc) or
-            DLS_GPM_ROLES (controller: dls_gpm, which has no planner or
+            role in diagrams.roles.MOBILE_ROLES (controller: !Rannc) or
+            DLS_GPM_ROLES (controller: !DlsGpm, which has no planner or
             resolver), checked here (RoleError). A SecondaryObjectives over
             MakeObjectiveSet(scenario, [...]) puts objectives of one's own in.
     Returns:
         a MobileDiagram for diagrams.simulate.simulate.
     """
-    roles = MOBILE_ROLES if scenario.controller == "rannc" else DLS_GPM_ROLES
+    rannc = isinstance(scenario.controller, Rannc)
+    roles = MOBILE_ROLES if rannc else DLS_GPM_ROLES
     given = {"trajectory": trajectory, "resolver": resolver, "planner": planner,
              "controller": controller, "objectives": objectives}
     sizes = role_sizes(scenario)
@@ -312,8 +310,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         if system is None:
             continue
         if role not in roles:
-            raise RoleError(f"{role}: controller {scenario.controller!r} has no {role} role "
-                            f"(roles: {', '.join(roles)})")
+            raise RoleError(f"{role}: controller {scenario.controller.name!r} has no {role} "
+                            f"role (roles: {', '.join(roles)})")
         check_role(roles[role], system, sizes)
     builder = DiagramBuilder()
     plant, wheels, support, params, visualizer = AddMobilePlant(
@@ -333,11 +331,10 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     else:
         trajectory = builder.AddSystem(trajectory)
     if meshcat is not None:
-        t = np.arange(0.0, scenario.duration, scenario.log_period)
-        start, rates = np.asarray(p.start), (p.speed, p.amplitude_y, p.amplitude_z)
-        desired = start + np.column_stack([rates[0] * t, rates[1] * np.sin(p.rate_y * t),
-                                           rates[2] * np.sin(p.rate_z * t)])
-        draw_path(meshcat, "desired", desired, DESIRED_COLOR)
+        desired = [end_effector_path(t, tuple(p.start), p.speed, p.amplitude_y, p.rate_y,
+                                     p.amplitude_z, p.rate_z)[0]
+                   for t in np.arange(0.0, scenario.duration, scenario.log_period)]
+        draw_path(meshcat, "desired", np.array(desired), DESIRED_COLOR)
         trail = builder.AddNamedSystem("end_effector_trail", PathTrail(
             meshcat, "actual", lambda x: kinematics(x[:plant.num_positions()])[0],
             plant.num_positions() + plant.num_velocities()))
@@ -362,16 +359,16 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
 
     extra_logs = {}
     checks = [MakeLiftOffCheck(support, scenario.lift_off_check_period)]
-    if scenario.controller == "rannc":
+    g = scenario.controller
+    if rannc:
         speeds = np.zeros((NUM_REDUCED, plant.num_positions() + plant.num_velocities()))
         speeds[np.arange(NUM_REDUCED), plant.num_positions() + np.array(REDUCED_SPEEDS)] = 1.0
         select = builder.AddNamedSystem("reduced_speeds", MatrixGain(speeds))
         builder.Connect(measured, select.get_input_port())
-        limits = scenario.self_motion_speed_scale * np.asarray(params.speed_limits, float)
+        limits = g.self_motion_speed_scale * np.asarray(params.speed_limits, float)
         if planner is None:
             planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
-                scenario.planner_weights, -limits, limits,
-                distribution=scenario.planner_distribution))
+                g.planner_weights, -limits, limits, distribution=g.planner_distribution))
         else:
             planner = builder.AddSystem(planner)
         builder.Connect(objectives.GetOutputPort("safety_margins"),
@@ -382,8 +379,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         if resolver is None:
             resolver = builder.AddNamedSystem("egpm_resolver", EgpmResolver(
                 kinematics, [1] * len(scenario.objectives), plant.num_positions(),
-                plant.num_velocities(), REDUCED_SPEEDS, h, scenario.null_space_continuity,
-                xddot_sd_filter_time_constant=scenario.xddot_sd_filter_time_constant))
+                plant.num_velocities(), REDUCED_SPEEDS, h, g.null_space_continuity,
+                xddot_sd_filter_time_constant=g.xddot_sd_filter_time_constant))
         else:
             resolver = builder.AddSystem(resolver)
         builder.Connect(measured, resolver.GetInputPort("plant_state"))
@@ -393,7 +390,6 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
                         resolver.GetInputPort("self_motion_velocities"))
         builder.Connect(objectives.GetOutputPort("objective_gradients"),
                         resolver.GetInputPort("objective_gradients"))
-        g = scenario.rannc
         inputs = None if g.inputs == "paper" else NetworkInputs.normalised(
             plant.num_positions(), REDUCED_SPEEDS, [PHI], range(ARM.start, ARM.stop),
             params.speed_limits, g.velocity_scale, g.acceleration_scale)
@@ -410,7 +406,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         checks.append(LoopMarginCheck(
             MobileManipulatorModel(params, plant), resolver, plant, REDUCED_SPEEDS,
             EXTENDED_TASK_ROWS, effective_gains(g.K_P, g.K, g.boundary_layer), h,
-            scenario.loop_margin_check_period))
+            g.loop_margin_check_period))
         extra_logs = {
             **present_outputs(roles["resolver"], resolver),
             "x_E": resolver.GetOutputPort("x_E"),
@@ -421,7 +417,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         }
     else:
         from systems.dls_gpm_controller import DlsGpmController
-        d = scenario.dls
+        d = scenario.controller
         if controller is None:
             controller = builder.AddNamedSystem("dls_gpm", DlsGpmController(
                 MobileManipulatorModel(params), alpha=d.alpha, K_D=d.K_D, K_P=d.K_P,
@@ -456,7 +452,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         "objectives": objectives.GetOutputPort("objectives"),
         **mobile_step_ports(support, actuation)}, h)
     diagram = builder.Build()
-    diagram.set_name(f"mobile_{scenario.controller}")
+    diagram.set_name(f"mobile_{scenario.controller.name}")
     info = mobile_info(plant, params)
     info["objective_names"] = list(objective_names)
     info["task_error_meaning"] = "end-effector position error x - x_d (m)"

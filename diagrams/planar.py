@@ -7,21 +7,22 @@
 
 import dataclasses as dc
 import math
+import typing
 
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
-from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
 from diagrams.roles import PLANAR_ROLES, check_role, present_outputs
+from diagrams.scenario_base import Scenario
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
-                                  require_nonnegative, require_positive, require_run_fields)
+                                  require_nonnegative, require_positive)
 from diagrams.monitors import MakeSingularityCheck
-from diagrams.uncertainty import AppliedActuation, MeasuredState, ModelErrorConfig
+from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
-from systems.multipriority_controller import CONTROLLER_MODES, MultiPriorityController
+from systems.multipriority_controller import MultiPriorityController
 from systems.multipriority_resolver import (RESOLVER_METHODS, MultiPriorityResolver,
                                             task_singular_values)
 from systems.planar_arm import (LINK_NAMES, PAPER_ARM, AddPlanarArm, PlanarRegressor, PlanarTaskKinematics,
@@ -76,19 +77,56 @@ class PlanarTask:
 
 
 @dc.dataclass
-class PlanarScenario:
-    """A planar-arm run: the paper's Sec. V set-up, each field overridable."""
+class _MultiPriorityGains:
+    """What Theorems 1 and 2 share (MultiPriorityController)."""
 
-    # Scenario family; selects this schema.
+    # The model estimate â (Theorem 1) or â(0) (Theorem 2) is
+    # initial_estimate_scale · a (1: exact model; the paper's uncertain runs 0.5).
+    initial_estimate_scale: float = 1.0
+    # K, diagonal of the velocity gain (N m s).
+    K: list[float] = dc.field(default_factory=lambda: [8.0, 8.0, 8.0, 8.0])
+    # k1, main-task position gain (N/m); the paper prints none.
+    k1: float = 1.0
+
+    def validate(self, field, n):
+        """ScenarioError naming `field`.<name> for a bad gain of an n-joint arm."""
+        require_positive(f"{field}.initial_estimate_scale", self.initial_estimate_scale)
+        require_length(f"{field}.K", self.K, n)
+        require_positive(f"{field}.K", self.K)
+        require_positive(f"{field}.k1", self.k1)
+
+
+@dc.dataclass
+class Nonlinear(_MultiPriorityGains):
+    """Theorem 1: the nonlinear multi-priority controller, â fixed."""
+
+    name: typing.ClassVar[str] = "nonlinear"  # MultiPriorityController's mode
+
+
+@dc.dataclass
+class Adaptive(_MultiPriorityGains):
+    """Theorem 2: the adaptive multi-priority controller, â adapted (Eq. 23)."""
+
+    name: typing.ClassVar[str] = "adaptive"
+    # Γ, diagonal of the adaptation gain (Eq. 37), paper parameter order.
+    Gamma: list[float] = dc.field(default_factory=lambda: list(PAPER_GAMMA))
+
+    def validate(self, field, n):
+        super().validate(field, n)
+        require_length(f"{field}.Gamma", self.Gamma, 5 * n - 2)
+        require_positive(f"{field}.Gamma", self.Gamma)
+
+
+@dc.dataclass
+class PlanarScenario(Scenario):
+    """A planar-arm run: the paper's Sec. V set-up, each field overridable
+    (the common fields are diagrams.scenario_base.Scenario's; under
+    model_error the controllers keep the paper's arm as their model, and
+    Theorem 1's "exact" a stays the paper's)."""
+
     kind: str = "planar"
-    # One line for the report.
-    description: str = ""
-    # Simulated time (s).
+    # The paper's runs: 8 s.
     duration: float = 8.0
-    # Control period h (s): the resolver and controller are sampled at 1/h.
-    control_period: float = 0.001
-    # Period of the signal loggers (s).
-    log_period: float = 0.01
     # Initial joint angles (rad) and speeds (rad/s).
     q0: list[float] = dc.field(default_factory=lambda: [0.8727, 1.7, -1.6, 0.85])
     v0: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
@@ -96,19 +134,8 @@ class PlanarScenario:
     tasks: list[PlanarTask] = dc.field(default_factory=list)
     # Resolver: "recursive" (Siciliano–Slotine, Eq. 10) or "chiaverini" (Eq. 14).
     resolver: str = "recursive"
-    # Controller: "nonlinear" (Theorem 1, â fixed) or "adaptive" (Theorem 2).
-    controller: str = "adaptive"
-    # â(0) = initial_estimate_scale · a (1: exact model, paper's uncertain runs 0.5).
-    initial_estimate_scale: float = 1.0
-    # K, diagonal of the velocity gain (N m s).
-    K: list[float] = dc.field(default_factory=lambda: [8.0, 8.0, 8.0, 8.0])
-    # k1, main-task position gain (N/m); the paper prints none.
-    k1: float = 1.0
-    # Γ, diagonal of the adaptation gain (Eq. 37), paper parameter order.
-    Gamma: list[float] = dc.field(default_factory=lambda: list(PAPER_GAMMA))
-    # A run whose joint speed exceeds this (rad/s), or turns non-finite, is
-    # stopped and reported as diverged.
-    max_joint_speed: float = 50.0
+    # The controller and its gains: !Adaptive (Theorem 2) or !Nonlinear (Theorem 1).
+    controller: typing.Union[Adaptive, Nonlinear] = dc.field(default_factory=Adaptive)
     # A main task whose Jacobian's smallest singular value falls below this
     # (m/rad for a position task) is singular: refused at the start, a
     # `singularity` event during the run (checked every log_period; 0: no
@@ -116,16 +143,10 @@ class PlanarScenario:
     # space of the tasks above them (the recursive resolver's J̃_i) must pass
     # it too, unless damped from t = 0.
     singularity_threshold: float = 0.01
-    # Integrator and accuracy of the continuous plant.
-    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
-    # The simulated plant's departure from the paper's arm, which the
-    # controllers keep as their model (Theorem 1's "exact" a stays the paper's).
-    model_error: ModelErrorConfig = dc.field(default_factory=ModelErrorConfig)
 
     def validate(self):
         n = PAPER_ARM.num_links
-        require_run_fields(self)
-        self.model_error.validate(len(LINK_NAMES))
+        self.validate_run(len(LINK_NAMES))
         require_length("q0", self.q0, n)
         require_length("v0", self.v0, n)
         if not self.tasks:
@@ -161,13 +182,7 @@ class PlanarScenario:
             raise ScenarioError("field 'tasks[0].damping' must be 0: the main task is "
                                 "executed exactly (J_1 q̇_r = ẋ_1c, Theorem 2)")
         require_choice("resolver", self.resolver, RESOLVER_METHODS)
-        require_choice("controller", self.controller, CONTROLLER_MODES)
-        require_positive("initial_estimate_scale", self.initial_estimate_scale)
-        require_length("K", self.K, n)
-        require_positive("K", self.K)
-        require_positive("k1", self.k1)
-        require_length("Gamma", self.Gamma, 5 * n - 2)
-        require_positive("Gamma", self.Gamma)
+        self.controller.validate("controller", n)
         require_nonnegative("singularity_threshold", self.singularity_threshold)
         self._check_start()
 
@@ -251,10 +266,12 @@ def MakePlanarController(scenario):
     diagrams.roles.PLANAR_ROLES["controller"]."""
     dims = [t.dim for t in scenario.tasks]
     a_true = lumped_parameters(PAPER_ARM)
+    c = scenario.controller
+    # Theorem 1 does not adapt: its Γ is never read.
+    Gamma = c.Gamma if isinstance(c, Adaptive) else np.ones(len(a_true))
     return MultiPriorityController(
-        PlanarRegressor(PAPER_ARM.lengths), a_true, scenario.initial_estimate_scale * a_true,
-        scenario.K, scenario.k1, scenario.Gamma, dims[0], scenario.control_period,
-        mode=scenario.controller)
+        PlanarRegressor(PAPER_ARM.lengths), a_true, c.initial_estimate_scale * a_true,
+        c.K, c.k1, Gamma, dims[0], scenario.control_period, mode=c.name)
 
 
 def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
@@ -300,9 +317,10 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
     else:
         resolver = builder.AddSystem(resolver)
     if controller is None:
-        controller = builder.AddNamedSystem(f"{scenario.controller}_controller",
+        controller = builder.AddNamedSystem(f"{scenario.controller.name}_controller",
                                             MakePlanarController(scenario))
-        logged_outputs = ["lyapunov"] + (["a_hat"] if scenario.controller == "adaptive" else [])
+        logged_outputs = ["lyapunov"] + (["a_hat"] if isinstance(scenario.controller, Adaptive)
+                                         else [])
     else:
         controller = builder.AddSystem(controller)
         logged_outputs = list(present_outputs(PLANAR_ROLES["controller"], controller))

@@ -122,7 +122,7 @@ _MOBILE_COMMON = (
                   ("safety_margins", "n_s"))),
 )
 
-# The mobile manipulator's diagram with controller: rannc (EGPM + planner + RANNC).
+# The mobile manipulator's diagram with controller: !Rannc (EGPM + planner + RANNC).
 MOBILE_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("planner", "self-motion velocities q̇_s, one row of n per objective (rad/s)",
@@ -141,7 +141,7 @@ MOBILE_ROLES = {role.name: role for role in (
          optional_outputs=(("network_output", "n"),)),
 )}
 
-# The mobile manipulator's diagram with controller: dls_gpm (no planner, no resolver).
+# The mobile manipulator's diagram with controller: !DlsGpm (no planner, no resolver).
 DLS_GPM_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("controller", "wheel and arm torques (N m)",

@@ -1,17 +1,27 @@
-"""Loading scenarios: ids, YAML files, and one-line errors naming the field."""
+"""Loading scenarios: ids, YAML files, and one-line errors naming the field.
+
+A field that is a choice of config dataclasses (`typing.Union[A, B]` in the
+schema, as the drivers of Drake's hardware_sim scenario) is written with the
+chosen class as a YAML tag, `controller: !A {gain: 2}` (a bare `!A` is
+`!A {}`); untagged, a mapping is the first class of the Union (Drake's rule).
+In the raw YAML data here a tagged mapping holds its tag under the key
+"_tag", as pydrake.common.yaml.yaml_load_data gives it.
+"""
 
 import dataclasses
 import math
 import re
+import types
 import typing
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
-from pydrake.systems.analysis import GetIntegrationSchemes
 
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+# Where a tagged mapping of the raw YAML data keeps its tag ("!A").
+TAG_KEY = "_tag"
 
 
 class ScenarioError(ValueError):
@@ -66,10 +76,7 @@ def load_scenario(name, schemas, overrides=()):
         data = apply_overrides(data, overrides, schemas[kind])
     try:
         require_types(data, schemas[kind])
-        if overrides:
-            scenario = yaml_load_typed(schema=schemas[kind], data=yaml.safe_dump(data))
-        else:
-            scenario = yaml_load_typed(schema=schemas[kind], filename=str(path))
+        scenario = yaml_load_typed(schema=schemas[kind], data=yaml_text(data))
     except ScenarioError as e:
         raise ScenarioError(f"{_source(e, path, overrides)}: {e}") from None
     except Exception as e:  # anything the typed loader still refuses
@@ -82,10 +89,11 @@ def load_scenario(name, schemas, overrides=()):
 
 
 def read_yaml(path):
-    """The YAML data of a file; ScenarioError "<file name>: ..." for a file
-    that cannot be read, YAML syntax or a key given twice."""
+    """The YAML data of a file (yaml_data); ScenarioError "<file name>: ..."
+    for a file that cannot be read, YAML syntax, a key given twice or a tag
+    on a value that is not a mapping."""
     try:
-        return yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
+        return yaml_data(path.read_text())
     except ScenarioError as e:
         raise ScenarioError(f"{path.name}: {e}") from None
     except yaml.MarkedYAMLError as e:
@@ -111,6 +119,83 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
+def _construct_tagged(loader, suffix, node):
+    """`!A {…}` → the mapping with TAG_KEY "!A"; a bare `!A` → {TAG_KEY: "!A"}."""
+    tag = f"!{suffix}"
+    if isinstance(node, yaml.ScalarNode) and node.value == "":
+        return {TAG_KEY: tag}
+    if not isinstance(node, yaml.MappingNode):
+        kind = "a list" if isinstance(node, yaml.SequenceNode) else repr(node.value)
+        raise ScenarioError(f"the tag {tag} (line {node.start_mark.line + 1}) must mark a "
+                            f"mapping, e.g. {tag} {{}}, got {kind}")
+    return {**loader.construct_mapping(node, deep=True), TAG_KEY: tag}
+
+
+_UniqueKeyLoader.add_multi_constructor("!", _construct_tagged)
+
+
+class _TagDumper(yaml.SafeDumper):
+    """PyYAML's SafeDumper writing a mapping with TAG_KEY as a tagged mapping,
+    and every shared list or mapping in full (no anchors)."""
+
+    def ignore_aliases(self, data):
+        return True
+
+    def represent_dict(self, data):
+        if TAG_KEY in data:
+            return self.represent_mapping(data[TAG_KEY], {k: v for k, v in data.items()
+                                                           if k != TAG_KEY})
+        return super().represent_dict(data)
+
+
+_TagDumper.add_representer(dict, _TagDumper.represent_dict)
+
+
+def yaml_data(text):
+    """YAML text → data (dicts, lists, scalars; a tagged mapping with its tag
+    under TAG_KEY); ScenarioError for a key given twice or a tag on a value
+    that is not a mapping, yaml.YAMLError for bad syntax."""
+    return yaml.load(text, Loader=_UniqueKeyLoader)
+
+
+def yaml_text(data, flow=None):
+    """YAML data (as yaml_data gives it) → YAML text, keys in their order,
+    tags written back; flow=True gives one line."""
+    return yaml.dump(data, Dumper=_TagDumper, sort_keys=False, allow_unicode=True,
+                     default_flow_style=flow, width=math.inf)
+
+
+def value_text(value):
+    """A YAML value on one line as one would write it: `!A {}`, `!A {gain:
+    2.0}`, `[1, 2]`, `0.5`. (A bare tag `!A` is `!A {}` too, but not in a
+    flow list: YAML reads `[!A, !B]` as the one tag "!A,".)"""
+    text = yaml_text(value, flow=True).strip()
+    return text.removesuffix("\n...").strip()
+
+
+def _is_union(schema):
+    return typing.get_origin(schema) in (typing.Union, types.UnionType)
+
+
+def union_choices(schema):
+    """tag → config class of a Union schema, in its order ("!A": A, ...)."""
+    return {f"!{choice.__name__}": choice for choice in typing.get_args(schema)}
+
+
+def _chosen(schema, value, what):
+    """The class of a Union that the raw mapping `value` names by its tag
+    (the first without one); ScenarioError naming the field otherwise."""
+    choices = union_choices(schema)
+    tags = ", ".join(choices)
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{what} must be one of {tags} (a tagged mapping, e.g. "
+                            f"{next(iter(choices))} {{}}), got {_shown(value)}")
+    tag = value.get(TAG_KEY, next(iter(choices)))
+    if tag not in choices:
+        raise ScenarioError(f"{what} has the tag {tag}, not one of {tags}")
+    return choices[tag]
+
+
 def _first_line(error):
     text = str(error).strip().splitlines()
     return text[0] if text else type(error).__name__
@@ -118,7 +203,7 @@ def _first_line(error):
 
 def _schema_fields(schema):
     """name → type of a dataclass or of a Drake config class (its __fields__),
-    or None for any other type."""
+    or None for any other type (a Union: see _chosen)."""
     if dataclasses.is_dataclass(schema):
         return {f.name: f.type for f in dataclasses.fields(schema)}
     fields = getattr(schema, "__fields__", None)
@@ -129,12 +214,26 @@ def _schema_fields(schema):
 
 def require_types(value, schema, field=""):
     """Checks raw YAML data against a schema (a dataclass, a Drake config
-    class, list[T], dict[str, T], float, int, str or bool) with the
-    conversions Drake's typed loader makes; ScenarioError naming the first
-    field that does not fit."""
+    class, a Union of dataclasses, list[T], dict[str, T], float, int, str or
+    bool) with the conversions Drake's typed loader makes; ScenarioError
+    naming the first field that does not fit."""
     what = f"field '{field}'" if field else "the scenario"
     origin, args = typing.get_origin(schema), typing.get_args(schema)
-    if schema in (float, int):
+    if isinstance(value, dict) and TAG_KEY in value and (
+            origin is dict or _schema_fields(schema) is not None):
+        raise ScenarioError(f"{what} takes no tag, got {value[TAG_KEY]}")
+    if _is_union(schema):
+        choice = _chosen(schema, value, what)
+        if TAG_KEY not in value:
+            fields = _schema_fields(choice)
+            for key in value:
+                if key not in fields:
+                    sub = f"{field}.{key}" if field else str(key)
+                    raise ScenarioError(
+                        f"field '{sub}' is unknown; {choice.__name__} (the choice without "
+                        f"a tag, of {', '.join(union_choices(schema))}) has {_listed(fields)}")
+        require_types({k: v for k, v in value.items() if k != TAG_KEY}, choice, field)
+    elif schema in (float, int):
         if not _converts(value, schema):
             kind = "a number" if schema is float else "an integer"
             raise ScenarioError(f"{what} must be {kind}, got {_shown(value)}")
@@ -167,8 +266,12 @@ def require_types(value, schema, field=""):
             sub = f"{field}.{key}" if field else str(key)
             if key not in fields:
                 raise ScenarioError(f"field '{sub}' is unknown; {schema.__name__} has "
-                                    f"{', '.join(fields)}")
+                                    f"{_listed(fields)}")
             require_types(item, fields[key], sub)
+
+
+def _listed(fields):
+    return ", ".join(fields) or "no fields"
 
 
 def _converts(value, schema):
@@ -229,29 +332,6 @@ def with_duration(scenario, duration):
     return scenario
 
 
-def require_run_fields(scenario):
-    """Checks what every scenario has: finite numbers everywhere, the run's
-    times (a control period shorter than the run), the joint-speed limit and
-    the simulator config (an integration scheme Drake knows)."""
-    require_finite(scenario)
-    require_positive("duration", scenario.duration)
-    require_positive("control_period", scenario.control_period)
-    if not scenario.control_period < scenario.duration:
-        raise ScenarioError(f"field 'control_period' must be shorter than duration = "
-                            f"{scenario.duration:g} s, got {scenario.control_period:g}")
-    require_positive("log_period", scenario.log_period)
-    require_positive("max_joint_speed", scenario.max_joint_speed)
-    config = scenario.simulator_config
-    require_choice("simulator_config.integration_scheme", config.integration_scheme,
-                   GetIntegrationSchemes())
-    require_positive("simulator_config.accuracy", config.accuracy)
-    require_positive("simulator_config.max_step_size", config.max_step_size)
-    require_nonnegative("simulator_config.target_realtime_rate", config.target_realtime_rate)
-    if config.start_time != 0.0:
-        raise ScenarioError(f"field 'simulator_config.start_time' must be 0 (runs start at "
-                            f"t = 0), got {config.start_time:g}")
-
-
 # Checks used by the scenarios' validate() methods. Each raises ScenarioError
 # with the field's name.
 
@@ -294,7 +374,8 @@ class Override:
 
     # Dotted path; list entries by their index (tasks.0.gain, or tasks[0].gain).
     path: str
-    # The value, as YAML data (numbers, strings, lists, mappings).
+    # The value, as YAML data (numbers, strings, lists, mappings; a tagged
+    # mapping replaces the whole field: controller = !Nonlinear {}).
     value: object
     # How an error names it, e.g. "--set tasks.0.gain".
     source: str
@@ -307,7 +388,7 @@ def parse_set(text):
     if not sep or not path:
         raise ScenarioError(f"--set {text}: must be PATH=VALUE, e.g. tasks.0.gain=[5, 5]")
     try:
-        data = yaml.load(value, Loader=_UniqueKeyLoader)
+        data = yaml_data(value)
     except ScenarioError as e:
         raise ScenarioError(f"--set {path}: {e}") from None
     except yaml.YAMLError as e:
@@ -327,8 +408,10 @@ def apply_overrides(raw, overrides, schema):
 
     A path must name a field of the schema (a dataclass), whether or not the
     file gives it: a missing mapping is created, a missing list starts from
-    the field's default; list indices must exist. The value's type is not
-    checked here: load_scenario checks the result like a file.
+    the field's default; list indices must exist. Inside a choice of config
+    classes (a Union) the path names a field of the class the file's tag
+    chose. The value's type is not checked here: load_scenario checks the
+    result like a file.
     Raises ScenarioError "<source>: ..." naming the path.
     """
     raw = _unshared(raw)
@@ -346,6 +429,8 @@ def _set_path(node, keys, value, schema):
     done = ""
     for i, key in enumerate(keys):
         where = f"field '{done}'" if done else "the scenario"
+        if _is_union(schema):
+            schema = _chosen(schema, node, where)
         origin = typing.get_origin(schema)
         if origin is list:
             if not isinstance(key, int):
@@ -362,7 +447,7 @@ def _set_path(node, keys, value, schema):
                 raise ScenarioError(f"{where} is a value, it has no field {key!r}")
             if key not in fields:
                 raise ScenarioError(f"field '{done + '.' if done else ''}{key}' is unknown; "
-                                    f"{schema.__name__} has {', '.join(fields)}")
+                                    f"{schema.__name__} has {_listed(fields)}")
             if not isinstance(node, dict):
                 raise ScenarioError(f"{where} must be a mapping, got {_shown(node)}")
             child = fields[key]
@@ -370,6 +455,8 @@ def _set_path(node, keys, value, schema):
                 node[key] = _raw_default(schema, key, child)
             done = f"{done}.{key}" if done else key
         if i + 1 == len(keys):
+            if _is_union(child):  # its tag, before a later path goes into it
+                _chosen(child, value, f"field '{done}'")
             node[key] = value
         else:
             node, schema = node[key], child
@@ -377,9 +464,11 @@ def _set_path(node, keys, value, schema):
 
 def _raw_default(schema, name, child):
     """The YAML data of a field's default (a field the file leaves out)."""
+    if _is_union(child):  # the default's class, its fields at their defaults
+        return {TAG_KEY: f"!{type(getattr(schema(), name)).__name__}"}
     if typing.get_origin(child) is dict or _schema_fields(child) is not None:
         return {}  # a mapping: its own fields keep their defaults
-    return yaml.safe_load(yaml_dump_typed(schema()))[name]
+    return yaml_data(yaml_dump_typed(schema()))[name]
 
 
 def _unshared(value):

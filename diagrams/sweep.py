@@ -41,9 +41,10 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from diagrams.scenario_io import (Override, ScenarioError, _first_line, load_scenario,
-                                  read_yaml, require_finite, require_nonnegative,
-                                  require_positive, require_types, scenario_ids, scenario_path)
+from diagrams.scenario_io import (TAG_KEY, Override, ScenarioError, _first_line,
+                                  load_scenario, read_yaml, require_finite, require_nonnegative,
+                                  require_positive, require_types, scenario_ids, scenario_path,
+                                  value_text)
 
 SWEEP_DIR = Path(__file__).resolve().parent / "sweeps"
 
@@ -139,7 +140,9 @@ class Run:
     """One run of a sweep, validated."""
 
     index: int  # its place in the sweep (grid order, then sample)
-    values: dict  # varied and sampled path → value (the CSV's columns)
+    # Varied and sampled path → value (the CSV's columns); a tagged value as
+    # its YAML text (`!Nonlinear {}`, `!DlsGpm {K_N: 10.0}`).
+    values: dict
     scenario_id: str  # the base scenario's id
     kind: str  # its scenario kind
     text: str  # the full scenario, yaml_dump_typed
@@ -185,6 +188,8 @@ def sweep_runs(path, sweep):
     grid = [dict(zip(sweep.vary, point)) for point in itertools.product(*sweep.vary.values())]
     for point, sample in itertools.product(grid, sweep.draws()):
         values = {**point, **sample}
+        shown = {p: value_text(v) if isinstance(v, dict) and TAG_KEY in v else v
+                 for p, v in values.items()}
         base = values.get("base", sweep.base)
         overrides = fixed + [
             Override(p, v, f"{label}: {'vary' if p in point else 'samples.fields'}.{p}")
@@ -199,9 +204,9 @@ def sweep_runs(path, sweep):
         run_id = hashlib.sha256(f"{scenario.kind}\n{text}".encode()).hexdigest()[:16]
         if run_id in seen:
             raise ScenarioError(f"{label}: runs {seen[run_id]} and {len(runs)} are the same "
-                                f"scenario ({_values_text(values)}); a value is given twice")
+                                f"scenario ({_values_text(shown)}); a value is given twice")
         seen[run_id] = len(runs)
-        runs.append(Run(len(runs), values, scenario_id, scenario.kind, text, run_id))
+        runs.append(Run(len(runs), shown, scenario_id, scenario.kind, text, run_id))
     return runs
 
 

@@ -14,7 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import yaml  # noqa: E402
+from pydrake.common.yaml import yaml_load_data  # noqa: E402
 
 from diagrams.plots import mark_events  # noqa: E402
 from diagrams.simulate import load_results  # noqa: E402
@@ -31,7 +31,7 @@ def main(argv=None):
     # arrays: the results keys (docs: the results-file contract); meta: the run's
     # scenario as YAML text, events, metrics, and the robot's info.
     arrays, meta = load_results(args.results)
-    scenario = yaml.safe_load(meta["scenario"])
+    scenario = yaml_load_data(meta["scenario"])  # tags (!Nonlinear) as "_tag"
     t, e = arrays["t"], arrays["task_error"]
     planar = scenario["kind"] == "planar"
     rows = ("$e_{1x}$", "$e_{1y}$") if planar else ("x", "y", "z")

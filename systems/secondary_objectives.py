@@ -27,9 +27,11 @@ spec's (`systems.fuzzy_self_motion_planner`); for joint limits
 u = 1 − max_i |q_i − q̄_i| / ((q_iM − q_im)/2) and for obstacles
 u = min(d / d_safe, 1) are ours.
 
-A scenario lists its objectives as data: a list of names, or of
-``ObjectiveSpec(name, params)``, built in that order by `build_objectives` from
-an `ObjectiveModel` that holds the robot's callables (see `OBJECTIVES`).
+A scenario lists its objectives as data: a list of specs, one small
+dataclass per objective whose fields are its parameters (`ObjectiveSpec`,
+tagged in YAML: ``- !ManipulabilitySpec {w1_safe: 0.1}``), or of names,
+built in that order by `build_objectives` from an `ObjectiveModel` that holds
+the robot's callables (see `OBJECTIVES`).
 
 The tip-over hook: w2's value comes from the dynamic support forces N and its
 gradient from a quasi-static centre-of-mass model of the robot. Both belong to
@@ -40,8 +42,8 @@ them fails with a message saying so.
 """
 
 import dataclasses as dc
-import inspect
-from typing import Callable, Optional
+import typing
+from typing import Callable, ClassVar, Optional
 
 import numpy as np
 from numba import njit
@@ -261,13 +263,44 @@ class TipOver:
 # Registry
 
 @dc.dataclass
-class ObjectiveSpec:
-    """One entry of a scenario's list of secondary objectives."""
+class ManipulabilitySpec:
+    """The manipulability objective w1 (Manipulability) in a scenario."""
 
-    # A key of OBJECTIVES.
-    name: str = ""
-    # Its parameters (manipulability: w1_safe; obstacle_distance: d_safe).
-    params: dict[str, float] = dc.field(default_factory=dict)
+    name: ClassVar[str] = "manipulability"  # its key in OBJECTIVES
+    # w1_safe > 0, where u1 = min(w1 / w1_safe, 1) reaches 1 (ours; robot-specific,
+    # to be given: the reference robot has w1 = 0.059 at ζ = 0).
+    w1_safe: float = 0.0
+
+
+@dc.dataclass
+class TipOverSpec:
+    """The tip-over objective w2 (TipOver, the plant's hook) in a scenario."""
+
+    name: ClassVar[str] = "tip_over"
+
+
+@dc.dataclass
+class JointLimitsSpec:
+    """The joint-limit objective over the robot's joints (JointLimits) in a scenario."""
+
+    name: ClassVar[str] = "joint_limits"
+
+
+@dc.dataclass
+class ObstacleDistanceSpec:
+    """The obstacle-distance objective (ObstacleDistance) in a scenario."""
+
+    name: ClassVar[str] = "obstacle_distance"
+    # d_safe > 0 (m), where u = min(d / d_safe, 1) reaches 1 (ours; to be given).
+    d_safe: float = 0.0
+
+
+# One entry of a scenario's list of secondary objectives: a spec, whose fields
+# are the keyword parameters of its factory OBJECTIVES[spec.name].
+ObjectiveSpec = typing.Union[ManipulabilitySpec, TipOverSpec, JointLimitsSpec,
+                             ObstacleDistanceSpec]
+# name → spec class.
+OBJECTIVE_SPECS = {spec.name: spec for spec in typing.get_args(ObjectiveSpec)}
 
 
 @dc.dataclass
@@ -321,7 +354,7 @@ def _make_obstacle_distance(model, d_safe):
     return ObstacleDistance(model.critical_points, model.obstacles, d_safe)
 
 
-# name → factory(model, **params); required parameters are the factory's keywords.
+# name → factory(model, **parameters), the parameters the fields of OBJECTIVE_SPECS[name].
 OBJECTIVES = {
     "manipulability": _make_manipulability,
     "tip_over": _make_tip_over,
@@ -331,30 +364,26 @@ OBJECTIVES = {
 
 
 def check_objective_specs(specs):
-    """The specs (names or ObjectiveSpec) as ObjectiveSpecs, with known names
-    and the parameters their factories take; ValueError naming the first
-    that is not (no model needed: a scenario checks this before building)."""
+    """The specs (names or ObjectiveSpec) as ObjectiveSpecs, a name as its
+    spec with the default parameters; ValueError naming the first that is
+    neither (no model needed: a scenario checks this before building)."""
     checked = []
     for k, spec in enumerate(specs):
         if isinstance(spec, str):
-            spec = ObjectiveSpec(name=spec)
-        if spec.name not in OBJECTIVES:
-            raise ValueError(f"secondary objective {k + 1}: unknown name {spec.name!r}; "
-                             f"expected one of {sorted(OBJECTIVES)}")
-        wanted = [p for p in inspect.signature(OBJECTIVES[spec.name]).parameters
-                  if p != "model"]
-        unknown = sorted(set(spec.params) - set(wanted))
-        missing = [p for p in wanted if p not in spec.params]
-        if unknown or missing:
-            raise ValueError(f"secondary objective {k + 1} ({spec.name!r}): parameters "
-                             f"{sorted(spec.params)} do not match the expected {wanted}")
+            if spec not in OBJECTIVE_SPECS:
+                raise ValueError(f"secondary objective {k + 1}: unknown name {spec!r}; "
+                                 f"expected one of {sorted(OBJECTIVE_SPECS)}")
+            spec = OBJECTIVE_SPECS[spec]()
+        elif not isinstance(spec, tuple(OBJECTIVE_SPECS.values())):
+            raise ValueError(f"secondary objective {k + 1}: {spec!r} is neither a name nor "
+                             f"an ObjectiveSpec")
         checked.append(spec)
     return checked
 
 
 def build_objectives(specs, model):
     """The objectives listed in specs (names or ObjectiveSpec), in that order."""
-    objectives = [OBJECTIVES[spec.name](model, **spec.params)
+    objectives = [OBJECTIVES[spec.name](model, **dc.asdict(spec))
                   for spec in check_objective_specs(specs)]
     return ObjectiveSet(objectives, model.num_reduced)
 

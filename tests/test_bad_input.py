@@ -7,26 +7,29 @@ import os
 import re
 
 import pytest
-import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from diagrams.__main__ import main
 from diagrams.run import KINDS
-from diagrams.scenario_io import (ScenarioError, load_scenario, parse_set, scenario_ids,
-                                  scenario_path)
+from diagrams.scenario_io import (TAG_KEY, ScenarioError, load_scenario, parse_set,
+                                  scenario_ids, scenario_path, yaml_data, yaml_text)
 
 SCHEMAS = {k: v.schema for k, v in KINDS.items()}
 WRONG_TYPES = ["eight", "", [1, 2], [], {"a": 1}, {}, True, None, 5, 5.5, "1e30"]
 MUTATIONS = ["type", "non_finite", "sign", "zero", "scale", "length", "unknown", "remove",
-             "duplicate"]
+             "duplicate", "tag"]
+WRONG_TAGS = ["!NoSuchClass", "!Rannc", "!Adaptive", "!TipOverSpec", None]  # None: no tag
 
 
 def nodes(tree, path=()):
-    """Every (path, value) below the root of a YAML tree."""
+    """Every (path, value) below the root of a YAML tree (tags are not nodes:
+    the mutation "tag" changes them)."""
     items = tree.items() if isinstance(tree, dict) else (
         enumerate(tree) if isinstance(tree, list) else ())
     for key, value in items:
+        if key == TAG_KEY:
+            continue
         yield path + (key,), value
         yield from nodes(value, path + (key,))
 
@@ -41,7 +44,7 @@ def parent_of(tree, path):
 def mutated_scenarios(draw):
     """(YAML text, what was done) of one shipped scenario with one mutation."""
     name = draw(st.sampled_from(scenario_ids()))
-    tree = yaml.safe_load(scenario_path(name).read_text())
+    tree = yaml_data(scenario_path(name).read_text())
     path, value = draw(st.sampled_from(list(nodes(tree))))
     parent, key = parent_of(tree, path), path[-1]
     mutation = draw(st.sampled_from(MUTATIONS))
@@ -77,7 +80,13 @@ def mutated_scenarios(draw):
             target["no_such_field"] = 1.0
     elif mutation == "remove":
         parent.pop(key)
-    text = yaml.safe_dump(tree, sort_keys=False)
+    elif mutation == "tag" and isinstance(value, dict):  # another tag, or none, or a new one
+        tag = draw(st.sampled_from(WRONG_TAGS))
+        if tag is None:
+            value.pop(TAG_KEY, None)
+        else:
+            value[TAG_KEY] = tag
+    text = yaml_text(tree)
     if mutation == "duplicate":  # YAML keeps the last of a key given twice
         lines = text.splitlines(keepends=True)
         keys = [i for i, line in enumerate(lines) if re.match(r"^\s*[A-Za-z_]\w*:", line)]
@@ -186,12 +195,15 @@ EXTRA_TASK = "  - kind: joint_angle\n    index: 2\n    gain: [4.0]\n    referenc
     (scenario_path("planar_adaptive").read_text() + EXTRA_TASK,
      "field 'tasks' has 5 task rows, more than the arm's 4 joints"),
     (changed("mm_egpm_fuzzy_nn", "num_hidden: 200", "num_hidden: 1000000000000"),
-     "field 'rannc.num_hidden' must be at most 10000"),
+     "field 'controller.num_hidden' must be at most 10000"),
     (changed("mm_egpm_fuzzy_nn", "num_hidden: 200", "num_hidden: many"),
-     "field 'rannc.num_hidden' must be an integer, got 'many'"),
-    (changed("mm_egpm_fuzzy_nn", "seed: 0", "seed: -1"), "field 'rannc.seed' must be non-negative"),
-    (changed("mm_egpm_fuzzy_nn", "    params: {}", "    params: [1, 2]"),
-     "field 'objectives[1].params' must be a mapping, got a list"),
+     "field 'controller.num_hidden' must be an integer, got 'many'"),
+    (changed("mm_egpm_fuzzy_nn", "seed: 0", "seed: -1"),
+     "field 'controller.seed' must be non-negative"),
+    (changed("mm_egpm_fuzzy_nn", "- !TipOverSpec {}", "- [1, 2]"),
+     "field 'objectives[1]' must be one of !ManipulabilitySpec, !TipOverSpec, "
+     "!JointLimitsSpec, !ObstacleDistanceSpec (a tagged mapping, e.g. !ManipulabilitySpec "
+     "{}), got a list"),
     (changed("mm_egpm_fuzzy_nn", "duration: 20.0", "duration: 20.0\npath: {speed: .nan}"),
      "field 'path.speed' must be finite"),
     (changed("mm_egpm_fuzzy_nn", "duration: 20.0", "duration: 20.0\nrobot: 3"),
@@ -219,12 +231,21 @@ def test_a_read_only_out_folder_stops_before_the_run(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("objectives, message", [
-    ("[{name: manipulability, params: {w1_safe: -0.1}}, {name: tip_over, params: {}}]",
-     "field 'objectives[0].params.w1_safe' must be positive"),
-    ("[{name: manipulability, params: {}}, {name: tip_over, params: {}}]",
-     "field 'objectives': secondary objective 1 ('manipulability'): parameters"),
-    ("[{name: obstacle_distance, params: {d_safe: 0.2}}, {name: tip_over, params: {}}]",
-     "field 'objectives[0].name': 'obstacle_distance' is not available on this robot"),
+    ("[!ManipulabilitySpec {w1_safe: -0.1}, !TipOverSpec {}]",
+     "field 'objectives[0].w1_safe' must be positive"),
+    # w1_safe is robot-specific: it has no default and must be given.
+    ("[!ManipulabilitySpec {}, !TipOverSpec {}]",
+     "field 'objectives[0].w1_safe' must be positive, got 0.0"),
+    ("[!ObstacleDistanceSpec {d_safe: 0.2}, !TipOverSpec {}]",
+     "field 'objectives[0]': !ObstacleDistanceSpec is not available on this robot (one of "
+     "!ManipulabilitySpec, !TipOverSpec, !JointLimitsSpec)"),
+    ("[!JointLimitsSpec {gain: 1.0}, !TipOverSpec {}]",
+     "field 'objectives[0].gain' is unknown; JointLimitsSpec has no fields"),
+    ("[!Manipulability {w1_safe: 0.1}, !TipOverSpec {}]",
+     "field 'objectives[0]' has the tag !Manipulability, not one of !ManipulabilitySpec, "
+     "!TipOverSpec, !JointLimitsSpec, !ObstacleDistanceSpec"),
+    ("[{name: manipulability, params: {w1_safe: 0.1}}, !TipOverSpec {}]",  # the old form
+     "field 'objectives[0].name' is unknown; ManipulabilitySpec (the choice without a tag"),
 ])
 def test_objective_parameters_are_checked_before_building(objectives, message, monkeypatch):
     import diagrams.mobile_control as mobile_control
@@ -236,3 +257,42 @@ def test_objective_parameters_are_checked_before_building(objectives, message, m
     with pytest.raises(ScenarioError, match=re.escape(message)):
         load_scenario("mm_egpm_fuzzy_nn", {k: v.schema for k, v in KINDS.items()},
                       overrides=[parse_set(f"objectives={objectives}")])
+
+
+@pytest.mark.parametrize("name, old, new, expected", [
+    # A tag that is none of the field's classes.
+    ("mm_dls_gpm", "controller: !DlsGpm", "controller: !Pid",
+     "field 'controller' has the tag !Pid, not one of !Rannc, !DlsGpm"),
+    ("planar_adaptive", "controller: !Adaptive", "controller: !Rannc",
+     "field 'controller' has the tag !Rannc, not one of !Adaptive, !Nonlinear"),
+    # A field the tagged class does not have.
+    ("mm_dls_gpm", "  alpha: 0.1", "  num_hidden: 200",
+     "field 'controller.num_hidden' is unknown; DlsGpm has alpha, K_D, K_P, delta, "
+     "lambda_max, K_N"),
+    ("planar_nonlinear", "  initial_estimate_scale: 1.0", "  Gamma: [1.0]",
+     "field 'controller.Gamma' is unknown; Nonlinear has initial_estimate_scale, K, k1"),
+    # Untagged: the first class of the choice (Drake's rule), named as such.
+    ("mm_dls_gpm", "controller: !DlsGpm", "controller:",
+     "field 'controller.alpha' is unknown; Rannc (the choice without a tag, of !Rannc, "
+     "!DlsGpm) has"),
+    # The old string form, a tag where there is no choice, a tag on a list.
+    ("mm_dls_gpm", "controller: !DlsGpm", "controller: dls_gpm\ndls:",
+     "field 'controller' must be one of !Rannc, !DlsGpm (a tagged mapping, e.g. !Rannc {}), "
+     "got 'dls_gpm'"),
+    ("planar_adaptive", "resolver: recursive", "resolver: recursive\nsimulator_config: !Fast {}",
+     "field 'simulator_config' takes no tag, got !Fast"),
+    ("mm_dls_gpm", "controller: !DlsGpm", "controller: !DlsGpm [1, 2]\nx:",
+     "the tag !DlsGpm (line 7) must mark a mapping, e.g. !DlsGpm {}, got a list"),
+    # A bad value inside a tagged block is named by its path.
+    ("mm_dls_gpm", "K_P: [25.0, 25.0, 25.0]", "K_P: [25.0, -25.0, 25.0]",
+     "field 'controller.K_P' must be positive"),
+    ("planar_adaptive", "initial_estimate_scale: 0.5", "initial_estimate_scale: .nan",
+     "field 'controller.initial_estimate_scale' must be finite, got nan"),
+])
+def test_tagged_controller_errors_name_the_field_and_the_tags(tmp_path, name, old, new,
+                                                              expected):
+    path = tmp_path / "case.yaml"
+    path.write_text(changed(name, old, new))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(str(path), SCHEMAS)
+    assert expected in str(info.value) and "\n" not in str(info.value), str(info.value)

@@ -17,8 +17,8 @@ from systems.egpm_resolver import (EgpmResolution, EgpmResolver, HeldLayout,
                                    transport_null_basis)
 from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
 from systems.planar_arm import PlanarTaskKinematics
-from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
-                                          build_objectives)
+from systems.secondary_objectives import (ManipulabilitySpec, ObjectiveModel,
+                                          SecondaryObjectives, build_objectives)
 from systems.task_trajectories import TaskReferences, TaskTrajectories
 
 rng = np.random.default_rng(11)
@@ -454,7 +454,7 @@ def closed_loop_run(duration=2.0, h=1e-3):
                            joint_position_indices=list(range(5)),
                            joint_reduced_indices=list(range(5)),
                            joint_lower=[-2.5] * 5, joint_upper=[2.5] * 5)
-    objectives = build_objectives([ObjectiveSpec("manipulability", {"w1_safe": 0.8}),
+    objectives = build_objectives([ManipulabilitySpec(w1_safe=0.8),
                                    "joint_limits"], model)
     secondary = builder.AddSystem(SecondaryObjectives(objectives, num_positions=5))
     planner = builder.AddSystem(FuzzySelfMotionPlanner([0.5, 0.5], [-1.0] * 5, [1.0] * 5))

@@ -127,7 +127,7 @@ def test_mobile_role_sizes_are_those_of_the_shipped_systems(name, roles):
     built = BuildMobileControlDiagram(scenario)
     systems = {"trajectory": "end_effector_trajectory", "objectives": "secondary_objectives",
                "planner": "fuzzy_self_motion_planner", "resolver": "egpm_resolver",
-               "controller": scenario.controller}
+               "controller": scenario.controller.name}
     for role in roles:
         check_role(roles[role], built.diagram.GetSubsystemByName(systems[role]),
                    mobile_role_sizes(scenario))
@@ -167,6 +167,6 @@ def test_mobile_roles_are_checked_and_dls_gpm_has_no_planner():
 
 def test_readme_role_tables_are_those_of_diagrams_roles():
     readme = (EXAMPLES.parent / "README.md").read_text()
-    for roles, title in ((PLANAR_ROLES, "planar arm"), (MOBILE_ROLES, "mobile, controller: rannc"),
-                         (DLS_GPM_ROLES, "mobile, controller: dls_gpm")):
+    for roles, title in ((PLANAR_ROLES, "planar arm"), (MOBILE_ROLES, "mobile, controller: !Rannc"),
+                         (DLS_GPM_ROLES, "mobile, controller: !DlsGpm")):
         assert "\n".join(role_table(roles, title)) in readme

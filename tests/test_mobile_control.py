@@ -41,7 +41,7 @@ def test_wheel_constraints_hold_under_task_space_control(egpm_run):
 
 
 def test_dls_baseline_is_one_yaml_field_away(tmp_path):
-    # The same schema with `controller: dls_gpm`: the baseline's own outputs are
+    # The same schema with `controller: !DlsGpm`: the baseline's own outputs are
     # logged, the EGPM ones are not. The path starts at 0.42 m/s with the robot at
     # rest: the error peaks (30 mm measured) and then converges.
     _, arrays, meta, _, _ = run_scenario("mm_dls_gpm_tuned", tmp_path, duration=1.0,

@@ -3,6 +3,7 @@ its objective (holonomic and nonholonomic), values against independent
 formulas, the registry and the system."""
 
 import dataclasses as dc
+import inspect
 
 import numpy as np
 import pytest
@@ -10,8 +11,9 @@ from pydrake.common.yaml import yaml_load_typed
 
 from systems.fuzzy_self_motion_planner import singularity_margin, tip_over_margin
 from systems.planar_arm import PlanarTaskKinematics
-from systems.secondary_objectives import (OBJECTIVES, JointLimits, Manipulability,
-                                          ObjectiveModel, ObjectiveSpec, ObstacleDistance,
+from systems.secondary_objectives import (OBJECTIVE_SPECS, OBJECTIVES, JointLimits,
+                                          Manipulability, ManipulabilitySpec, ObjectiveModel,
+                                          ObjectiveSpec, ObstacleDistance, ObstacleDistanceSpec,
                                           SecondaryObjectives, build_objectives,
                                           joint_limit_objective, manipulability,
                                           manipulability_gradient)
@@ -114,9 +116,8 @@ def test_gradients_along_nonholonomic_directions():
                            joint_lower=[-2.0, -2.5], joint_upper=[2.0, 1.5],
                            critical_points=mobile_points,
                            obstacles=[[1.0, 0.5], [0.2, -0.9], [-0.6, 0.4]])
-    objectives = build_objectives([ObjectiveSpec("manipulability", {"w1_safe": 0.1}),
-                                   "joint_limits",
-                                   ObjectiveSpec("obstacle_distance", {"d_safe": 0.3})], model)
+    objectives = build_objectives([ManipulabilitySpec(w1_safe=0.1), "joint_limits",
+                                   ObstacleDistanceSpec(d_safe=0.3)], model)
     for _ in range(20):
         zeta = np.concatenate([rng.uniform(-0.5, 0.5, 2), rng.uniform(-np.pi, np.pi, 1),
                                rng.uniform(-1.8, 1.4, 2)])
@@ -167,7 +168,7 @@ def test_registry_builds_in_scenario_order():
                            joint_upper=[1, 1],
                            tip_over_value=lambda N: -np.var(N),
                            tip_over_gradient=lambda zeta: np.arange(5.0))
-    names = ["joint_limits", "tip_over", ObjectiveSpec("manipulability", {"w1_safe": 0.2})]
+    names = ["joint_limits", "tip_over", ManipulabilitySpec(w1_safe=0.2)]
     objectives = build_objectives(names, model)
     assert objectives.names == ["joint_limits", "tip_over", "manipulability"]
     assert objectives.needs_support_forces
@@ -181,13 +182,25 @@ def test_registry_builds_in_scenario_order():
     assert set(OBJECTIVES) == {"manipulability", "tip_over", "joint_limits", "obstacle_distance"}
 
 
+def test_each_spec_has_its_factorys_parameters():
+    """A spec's fields are the keyword parameters of its factory (YAML checks
+    the fields, the factory takes them)."""
+    assert set(OBJECTIVE_SPECS) == set(OBJECTIVES)
+    for name, spec in OBJECTIVE_SPECS.items():
+        parameters = [p for p in inspect.signature(OBJECTIVES[name]).parameters if p != "model"]
+        assert [f.name for f in dc.fields(spec)] == parameters, name
+
+
 @pytest.mark.parametrize("spec, message", [
     ("tipover", r"secondary objective 1: unknown name 'tipover'"),
-    ("manipulability", r"\('manipulability'\): parameters \[\] do not match the expected "
-                       r"\['w1_safe'\]"),
-    (ObjectiveSpec("joint_limits", {"gain": 1.0}), r"do not match the expected \[\]"),
+    # By name: the spec's defaults; w1_safe has none (robot-specific), so it is refused.
+    # (A parameter a spec does not have is refused by the YAML check:
+    # tests/test_bad_input.py.)
+    ("manipulability", r"objective 'manipulability': w1_safe = 0.0 is not positive"),
     ("tip_over", r"objective 'tip_over' needs the plant's ObjectiveModel.tip_over_value"),
-    (ObjectiveSpec("manipulability", {"w1_safe": -1.0}), "w1_safe = -1.0 is not positive"),
+    (ManipulabilitySpec(w1_safe=-1.0), "w1_safe = -1.0 is not positive"),
+    ({"name": "manipulability"}, r"secondary objective 1: \{'name': 'manipulability'\} is "
+                                 r"neither a name nor an ObjectiveSpec"),
 ])
 def test_bad_objective_list_refused(spec, message):
     model = ObjectiveModel(num_reduced=5, kinematics=arm, joint_position_indices=[0],
@@ -205,20 +218,19 @@ class _Scenario:
 def test_objective_list_loads_from_yaml():
     text = """
 secondary_objectives:
-  - name: manipulability
-    params: {w1_safe: 0.05}
-  - name: tip_over
+  - !ManipulabilitySpec {w1_safe: 0.05}
+  - !TipOverSpec {}
 """
     scenario = yaml_load_typed(schema=_Scenario, data=text)
     assert [s.name for s in scenario.secondary_objectives] == ["manipulability", "tip_over"]
-    assert scenario.secondary_objectives[0].params == {"w1_safe": 0.05}
+    assert scenario.secondary_objectives[0] == ManipulabilitySpec(w1_safe=0.05)
 
 
 def test_system_outputs():
     model = ObjectiveModel(num_reduced=5, kinematics=arm,
                            tip_over_value=lambda N: -float(np.var(N)),
                            tip_over_gradient=lambda zeta: -np.ones(5))
-    objectives = build_objectives([ObjectiveSpec("manipulability", {"w1_safe": 0.2}),
+    objectives = build_objectives([ManipulabilitySpec(w1_safe=0.2),
                                    "tip_over"], model)
     system = SecondaryObjectives(objectives, num_positions=5)
     context = system.CreateDefaultContext()
@@ -265,7 +277,7 @@ def test_values_alone_are_the_full_evaluations_values_to_the_bit():
         def margin(self, zeta, w, support_forces=None):
             return 1.0
 
-    objectives = build_objectives([ObjectiveSpec("manipulability", {"w1_safe": 0.2}),
+    objectives = build_objectives([ManipulabilitySpec(w1_safe=0.2),
                                    "tip_over", "joint_limits"], model)
     objectives.objectives.append(NoValueMethod())
     for _ in range(20):

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pydrake.common.yaml import yaml_load_typed
 
 import diagrams.sweep as sweep_module
 from diagrams.__main__ import main
@@ -30,12 +31,13 @@ TINY = """\
 base: planar_adaptive
 duration: 0.3
 vary:
-  controller: [adaptive, nonlinear]
-  initial_estimate_scale: [0.5, 1.0]
+  controller: [!Adaptive {}, !Nonlinear {}]
+  controller.initial_estimate_scale: [0.5, 1.0]
 task_tolerance: 0.01
 """
+SCALE = "controller.initial_estimate_scale"
 # The columns two runs of one sweep must agree on (not wall time, worker).
-SAME = ["run_id", "controller", "initial_estimate_scale", "completed", "event",
+SAME = ["run_id", "controller", SCALE, "completed", "event",
         "rms_position_error", "rms_position_error_late", "peak_position_error", "peak_torque",
         "torque_chatter", "control_steps"]
 
@@ -115,14 +117,17 @@ def test_local_cluster_sweep(local_sweep):
     path, result = local_sweep
     assert (result.done, result.failed, result.skipped) == (4, 0, 0)
     rows = read_csv(result.csv)
-    assert [(r["controller"], r["initial_estimate_scale"]) for r in rows] == [
-        ("adaptive", "0.5"), ("adaptive", "1.0"), ("nonlinear", "0.5"), ("nonlinear", "1.0")]
+    assert [(r["controller"], r[SCALE]) for r in rows] == [
+        ("!Adaptive {}", "0.5"), ("!Adaptive {}", "1.0"), ("!Nonlinear {}", "0.5"),
+        ("!Nonlinear {}", "1.0")]
     for row in rows:
         assert row["completed"] == "True"
         assert float(row["real_time_factor"]) > 0
         arrays, meta = load_results(result.csv.parent / "runs" / f"{row['run_id']}.npz")
         assert meta["simulated_time"] == pytest.approx(0.3)
-        assert f"controller: {row['controller']}" in meta["scenario"]
+        controller = yaml_load_typed(schema=PlanarScenario, data=meta["scenario"]).controller
+        assert (f"!{type(controller).__name__} {{}}", controller.initial_estimate_scale) == (
+            row["controller"], float(row[SCALE]))
         assert float(row["rms_position_error_late"]) == meta["metrics"]["rms_position_error_late"]
     # The adaptive law moves â from â(0) = 0.5 a; Theorem 1 has no estimates to log.
     adaptive = arrays_of(result.csv.parent / "runs" / f"{rows[0]['run_id']}.npz")
@@ -131,7 +136,7 @@ def test_local_cluster_sweep(local_sweep):
     assert np.abs(adaptive["a_hat"][-1] - adaptive["a_hat"][0]).max() > 0
     assert "a_hat" not in nonlinear
     report = result.report.read_text()
-    assert "**adaptive** keeps the task in" in report
+    assert "**!Adaptive {}** keeps the task in" in report
     assert (result.csv.parent / "sweep_rms_position_error_late.png").is_file()
 
 
@@ -143,7 +148,7 @@ def test_a_run_alone_gives_the_sweeps_arrays(local_sweep, tmp_path):
     _, alone, _, _, _ = run_scenario(
         "planar_adaptive", tmp_path, plots=False, quiet=True,
         overrides=[parse_set("duration=0.3"), parse_set(f"controller={row['controller']}"),
-                   parse_set(f"initial_estimate_scale={row['initial_estimate_scale']}")])
+                   parse_set(f"{SCALE}={row[SCALE]}")])
     assert_same_arrays(alone, arrays_of(result.csv.parent / "runs" / f"{row['run_id']}.npz"))
 
 
@@ -205,30 +210,36 @@ def test_a_task_that_raises_returns_its_error(remote_cluster):
 @pytest.mark.parametrize("text, message", [
     (TINY.replace("controller:", "tasks.0.gian:"),
      "tiny.yaml: vary.tasks.0.gian: field 'tasks[0].gian' is unknown"),
-    (TINY.replace("[adaptive, nonlinear]", "[]"), "tiny.yaml: field 'vary.controller' is empty"),
+    (TINY.replace("[!Adaptive {}, !Nonlinear {}]", "[]"),
+     "tiny.yaml: field 'vary.controller' is empty"),
+    (TINY.replace("!Nonlinear {}", "!Pid {}"),
+     "tiny.yaml: vary.controller: field 'controller' has the tag !Pid, not one of !Adaptive, "
+     "!Nonlinear"),
+    (TINY.replace("!Nonlinear {}", "!Nonlinear {Gamma: [1]}"),
+     "tiny.yaml: vary.controller: field 'controller.Gamma' is unknown; Nonlinear has"),
     ("base: planar_adaptive\nvary: {}\n", "tiny.yaml: field 'vary' is empty and there are no "
                                          "samples"),
-    (TINY.replace("[0.5, 1.0]", "[0.5, fast]"), "tiny.yaml: vary.initial_estimate_scale: field "
-                                                "'initial_estimate_scale' must be a number, "
-                                                "got 'fast'"),
-    (TINY.replace("[0.5, 1.0]", "[0.5, -1.0]"), "tiny.yaml: vary.initial_estimate_scale: field "
-                                                "'initial_estimate_scale' must be positive"),
-    (TINY.replace("[0.5, 1.0]", "0.5"), "tiny.yaml: field 'vary.initial_estimate_scale' must be "
-                                        "a list, got 0.5"),
+    (TINY.replace("[0.5, 1.0]", "[0.5, fast]"), f"tiny.yaml: vary.{SCALE}: field '{SCALE}' "
+                                                "must be a number, got 'fast'"),
+    (TINY.replace("[0.5, 1.0]", "[0.5, -1.0]"), f"tiny.yaml: vary.{SCALE}: field '{SCALE}' "
+                                                "must be positive"),
+    (TINY.replace("[0.5, 1.0]", "0.5"), f"tiny.yaml: field 'vary.{SCALE}' must be a list, got "
+                                        "0.5"),
     (TINY.replace("[0.5, 1.0]", "[0.5, 0.5]"), "tiny.yaml: runs 0 and 1 are the same scenario"),
     (TINY.replace("duration: 0.3", "duration: 1e-4"),
      "planar_adaptive.yaml with tiny.yaml: duration, tiny.yaml: vary.controller, tiny.yaml: "
-     "vary.initial_estimate_scale: field 'control_period' must be shorter"),
+     f"vary.{SCALE}: field 'control_period' must be shorter"),
     (TINY.replace("planar_adaptive", "planar_adaptve"), "tiny.yaml: field 'base': unknown "
                                                         "scenario 'planar_adaptve'"),
     (TINY.replace("base: planar_adaptive\n", ""), "tiny.yaml: field 'base' must be given once"),
     (TINY + "tolerance: 1\n", "tiny.yaml: field 'tolerance' is unknown; Sweep has"),
-    (TINY + "samples: {n: 2, fields: {k1: {uniform: [1.0]}}}\n",
-     "tiny.yaml: field 'samples.fields.k1' must be one of uniform: [low, high] or normal"),
-    (TINY + "samples: {n: 2, fields: {k1: {normal: [1.0, -1]}}}\n",
-     "tiny.yaml: field 'samples.fields.k1.normal[1]' must be non-negative"),
-    (TINY + "samples: {n: 2, fields: {k1: {normal: [-5.0, 0.1]}}}\n",
-     "tiny.yaml: samples.fields.k1: field 'k1' must be positive"),
+    (TINY + "samples: {n: 2, fields: {controller.k1: {uniform: [1.0]}}}\n",
+     "tiny.yaml: field 'samples.fields.controller.k1' must be one of uniform: [low, high] or "
+     "normal"),
+    (TINY + "samples: {n: 2, fields: {controller.k1: {normal: [1.0, -1]}}}\n",
+     "tiny.yaml: field 'samples.fields.controller.k1.normal[1]' must be non-negative"),
+    (TINY + "samples: {n: 2, fields: {controller.k1: {normal: [-5.0, 0.1]}}}\n",
+     "tiny.yaml: samples.fields.controller.k1: field 'controller.k1' must be positive"),
     (TINY + "samples: {n: 2, fields: {controller: {normal: [1.0, 0.1]}}}\n",
      "tiny.yaml: field 'samples.fields.controller' is varied too"),
 ])
@@ -248,21 +259,20 @@ def test_bad_sweep_file_is_one_line_before_any_worker(tmp_path, capsys, monkeypa
 def test_grid_times_samples(tmp_path):
     """Every grid point × every sample; the samples are default_rng(seed)'s
     draws in the order written, the same at each grid point."""
-    path, sweep = load_sweep(write(tmp_path, TINY.replace("  initial_estimate_scale: [0.5, 1.0]\n",
-                                                          "") + """\
+    path, sweep = load_sweep(write(tmp_path, TINY.replace(f"  {SCALE}: [0.5, 1.0]\n", "") + """\
 samples:
   n: 3
   seed: 7
   fields:
-    initial_estimate_scale: {uniform: [0.4, 0.6]}
-    k1: {normal: [1.0, 0.1]}
+    controller.initial_estimate_scale: {uniform: [0.4, 0.6]}
+    controller.k1: {normal: [1.0, 0.1]}
 """))
     runs = sweep_runs(path, sweep)
     rng = np.random.default_rng(7)
     expected = [(rng.uniform(0.4, 0.6), rng.normal(1.0, 0.1)) for _ in range(3)]
-    assert [r.values["controller"] for r in runs] == ["adaptive"] * 3 + ["nonlinear"] * 3
+    assert [r.values["controller"] for r in runs] == ["!Adaptive {}"] * 3 + ["!Nonlinear {}"] * 3
     for i, run in enumerate(runs):
-        assert (run.values["initial_estimate_scale"], run.values["k1"]) == expected[i % 3]
+        assert (run.values[SCALE], run.values["controller.k1"]) == expected[i % 3]
         assert f"initial_estimate_scale: {expected[i % 3][0]!r}" in run.text
     assert len({r.run_id for r in runs}) == 6
 
@@ -286,8 +296,8 @@ def test_run_id_follows_the_scenario(tmp_path):
 def test_shipped_planar_sweep_loads():
     path, sweep = load_sweep("seed001_parameter_error")
     runs = sweep_runs(path, sweep)
-    assert len(runs) == 24 and {r.values["controller"] for r in runs} == {"adaptive",
-                                                                         "nonlinear"}
+    assert len(runs) == 24 and {r.values["controller"] for r in runs} == {"!Adaptive {}",
+                                                                         "!Nonlinear {}"}
 
 
 @pytest.mark.skipif(not hasattr(MobileControlScenario().model_error, "sensor_noise"),

@@ -4,8 +4,7 @@ kind: mobile_control
 description: "DLS model-based controller + GPM on w2, paper gains (seed 000 Sec. IV)"
 duration: 20.0
 control_period: 0.001
-controller: dls_gpm
-dls:
+controller: !DlsGpm
   alpha: 0.1
   K_D: [10.0, 10.0, 10.0]
   K_P: [25.0, 25.0, 25.0]

@@ -4,8 +4,7 @@ kind: mobile_control
 description: "DLS-GPM baseline (as _tuned), nominal model, plant with 1 kg payload and +20 % arm masses"
 duration: 20.0
 control_period: 0.001
-controller: dls_gpm
-dls:
+controller: !DlsGpm
   alpha: 0.001  # ours: the paper's 0.1 asks for tens of rad/s with w2 in N^2
   K_D: [10.0, 10.0, 10.0]
   K_P: [25.0, 25.0, 25.0]

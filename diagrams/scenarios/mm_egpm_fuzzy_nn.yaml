@@ -4,19 +4,16 @@ kind: mobile_control
 description: "EGPM + fuzzy planner + RANNC, paper gains (seed 000 Sec. IV)"
 duration: 20.0
 control_period: 0.001
-controller: rannc
 objectives:
-  - name: manipulability
-    params: {w1_safe: 0.1}   # ours: u1 = min(w1 / w1_safe, 1); w1(0) = 0.059
-  - name: tip_over
-    params: {}
-null_space_continuity: procrustes
-planner_weights: [0.5, 0.5]
-# The printed forms (the defaults, spelled out): Eq. 18 per joint, ẍ_sd the raw
-# backward difference, raw network inputs, sgn(r).
-planner_distribution: per_joint
-xddot_sd_filter_time_constant: 0.0
-rannc:
+  - !ManipulabilitySpec {w1_safe: 0.1}   # ours: u1 = min(w1 / w1_safe, 1); w1(0) = 0.059
+  - !TipOverSpec {}
+controller: !Rannc
+  null_space_continuity: procrustes
+  planner_weights: [0.5, 0.5]
+  # The printed forms (the defaults, spelled out): Eq. 18 per joint, ẍ_sd the raw
+  # backward difference, raw network inputs, sgn(r).
+  planner_distribution: per_joint
+  xddot_sd_filter_time_constant: 0.0
   num_hidden: 200
   Lambda: [2.0, 2.0, 2.0, 2.0, 2.0]
   K_P: [25.0, 25.0, 25.0, 25.0, 25.0]

@@ -5,18 +5,15 @@ kind: mobile_control
 description: "as mm_egpm_fuzzy_nn_learning, networks frozen (ablation, ours)"
 duration: 20.0
 control_period: 0.001
-controller: rannc
 objectives:
-  - name: manipulability
-    params: {w1_safe: 0.1}
-  - name: tip_over
-    params: {}
-null_space_continuity: procrustes
-planner_weights: [0.5, 0.5]
-planner_distribution: gradient
-self_motion_speed_scale: 0.1
-xddot_sd_filter_time_constant: 0.05
-rannc:
+  - !ManipulabilitySpec {w1_safe: 0.1}
+  - !TipOverSpec {}
+controller: !Rannc
+  null_space_continuity: procrustes
+  planner_weights: [0.5, 0.5]
+  planner_distribution: gradient
+  self_motion_speed_scale: 0.1
+  xddot_sd_filter_time_constant: 0.05
   num_hidden: 200
   Lambda: [12.0, 12.0, 12.0, 2.0, 2.0]
   K_P: [200.0, 200.0, 200.0, 25.0, 25.0]

@@ -8,34 +8,31 @@
 #     (with the full 10 rad/s on the wheels the first self-motion tips the platform).
 #   xddot_sd_filter_time_constant 0.05 s: ẍ_sd, the derivative of the null rows'
 #     desired speed, low-pass filtered instead of a raw 1/h difference at 1 kHz.
-#   rannc.inputs normalised: heading as cos/sin; platform position, wheel angles
+#   controller.inputs normalised: heading as cos/sin; platform position, wheel angles
 #     and x_Ed left out; speeds over their limits; every input of order one (raw
 #     wheel angles reach 60 rad and saturate the tanh layer).
-#   rannc.boundary_layer 0.5 with K = 3 instead of sgn(r) with K = 10: the sign
+#   controller.boundary_layer 0.5 with K = 3 instead of sgn(r) with K = 10: the sign
 #     term is a relay, a 500 Hz limit cycle in a discrete loop.
 #   Separate gains for the task rows (x, y, z: K_P 200, Λ 12, K_I 300) and the null
 #     rows (s1, s2: the paper's K_P 25, Λ 2, K_I 10). The null rows are the light
 #     directions of J_E⁻ᵀ M̄ J_E⁻¹ (λ ≈ 0.03–0.2), the task rows are heavy (1–11), so
 #     the task rows take eight times the gain within the discrete-time limit
 #     2 λ_min/h at 1 kHz (the run's meta.metrics.min_loop_margin stays above 1).
-#   rannc.gamma 1 (paper 0.01, at which the weights move a few per cent in 20 s).
+#   controller.gamma 1 (paper 0.01, at which the weights move a few per cent in 20 s).
 # Kept from the paper: N_h 200, a_s1 = a_s2 = 0.5, the objectives.
 kind: mobile_control
 description: "EGPM + fuzzy planner + RANNC, well posed and learning (ours)"
 duration: 20.0
 control_period: 0.001
-controller: rannc
 objectives:
-  - name: manipulability
-    params: {w1_safe: 0.1}
-  - name: tip_over
-    params: {}
-null_space_continuity: procrustes
-planner_weights: [0.5, 0.5]
-planner_distribution: gradient
-self_motion_speed_scale: 0.1
-xddot_sd_filter_time_constant: 0.05
-rannc:
+  - !ManipulabilitySpec {w1_safe: 0.1}
+  - !TipOverSpec {}
+controller: !Rannc
+  null_space_continuity: procrustes
+  planner_weights: [0.5, 0.5]
+  planner_distribution: gradient
+  self_motion_speed_scale: 0.1
+  xddot_sd_filter_time_constant: 0.05
   num_hidden: 200
   Lambda: [12.0, 12.0, 12.0, 2.0, 2.0]
   K_P: [200.0, 200.0, 200.0, 25.0, 25.0]

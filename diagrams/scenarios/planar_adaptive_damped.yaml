@@ -2,9 +2,9 @@
 kind: planar
 description: "Adaptive controller continued to 11 s, damped pseudo-inverse (lambda = 0.1) on task 3 from 8 s (paper Figs. 6, 7)"
 duration: 11.0
-controller: adaptive
-# a_hat(0) = scale * a.
-initial_estimate_scale: 0.5
+# Theorem 2, a_hat(0) = initial_estimate_scale * a adapted; K, k1, Gamma the defaults.
+controller: !Adaptive
+  initial_estimate_scale: 0.5
 resolver: recursive
 tasks:
   # Priority 1: end-effector position on the circle [sin(0.25 t) + 0.2, cos(0.25 t) + 0.15] m.

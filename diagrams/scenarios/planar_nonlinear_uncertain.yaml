@@ -2,9 +2,9 @@
 kind: planar
 description: "Nonlinear controller with a fixed estimate 0.5 a (paper Fig. 3)"
 duration: 8.0
-controller: nonlinear
-# a_hat(0) = scale * a.
-initial_estimate_scale: 0.5
+# Theorem 1, a_hat = initial_estimate_scale * a fixed; K, k1 the defaults.
+controller: !Nonlinear
+  initial_estimate_scale: 0.5
 resolver: recursive
 tasks:
   # Priority 1: end-effector position on the circle [sin(0.25 t) + 0.2, cos(0.25 t) + 0.15] m.
