@@ -100,13 +100,15 @@ class _MultiPriorityGains:
 class Nonlinear(_MultiPriorityGains):
     """Theorem 1: the nonlinear multi-priority controller, â fixed."""
 
-    name: typing.ClassVar[str] = "nonlinear"  # MultiPriorityController's mode
+    # MultiPriorityController's mode (and the system's name, nonlinear_controller).
+    name: typing.ClassVar[str] = "nonlinear"
 
 
 @dc.dataclass
 class Adaptive(_MultiPriorityGains):
     """Theorem 2: the adaptive multi-priority controller, â adapted (Eq. 23)."""
 
+    # MultiPriorityController's mode (and the system's name, adaptive_controller).
     name: typing.ClassVar[str] = "adaptive"
     # Γ, diagonal of the adaptation gain (Eq. 37), paper parameter order.
     Gamma: list[float] = dc.field(default_factory=lambda: list(PAPER_GAMMA))
