@@ -26,7 +26,8 @@ from diagrams.mobile import BuildMobileOpenLoopDiagram
 from diagrams.run import KINDS
 from diagrams.scenario_io import load_scenario
 from diagrams.simulate import simulate
-from systems.mobile_manipulator import AddMobileManipulator, MobileManipulatorModel
+from systems.mobile_manipulator import AddMobileManipulator
+from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.wheel_constraints import WheelConstraints
 from common import machine
 

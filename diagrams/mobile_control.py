@@ -5,7 +5,7 @@ Drake diagram: EGPM + fuzzy planner + RANNC, or the DLS-GPM baseline.
                                │ x_E … J_E                                  ▲ plant state        ▲ ground_wrench
                                ▼                                            │                    │
                        AdaptiveNeuralController ──► MultibodyPlant ◄── WheelConstraints ─────────┘
-                       (or DlsGpmController, fed by EndEffectorTrajectory)
+                       (or DlsGpmController, fed by EndEffectorTrajectory and SecondaryObjectives)
 
 `controller: rannc` or `controller: dls_gpm` swaps the controller (and the
 EGPM/planner chain that only RANNC uses); the objectives are logged in both.
@@ -33,9 +33,9 @@ from systems.adaptive_neural_controller import (AdaptiveNeuralController, Networ
 from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
 from systems.end_effector_trajectory import EndEffectorTrajectory
 from systems.fuzzy_self_motion_planner import DISTRIBUTIONS, FuzzySelfMotionPlanner
-from systems.mobile_manipulator import (ARM, NUM_POSITIONS, NUM_REDUCED, PHI, WHEELS,
-                                        ClosedFormCentreOfMass, ClosedFormKinematics,
-                                        MobileManipulatorModel)
+from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
+from systems.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI, WHEELS
+from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSet, ObjectiveSpec,
                                           SecondaryObjectives, build_objectives,
                                           check_objective_specs)
@@ -120,6 +120,9 @@ class DlsGains:
     # K_N of our null-space velocity term (I − J^#J) K_N (q̇_dls − q̇); 0: the
     # printed law.
     K_N: float = 0.0
+    # The secondary objective whose gradient the GPM climbs, one of the
+    # scenario's `objectives` (the paper's: tip_over, w2).
+    objective: str = "tip_over"
 
 
 @dc.dataclass
@@ -236,11 +239,15 @@ def check_start(scenario):
                             f"{scenario.singularity_threshold:g}")
 
 
-def objective_model(model, kinematics):
+def objective_model(model, kinematics, controller="rannc"):
     """The robot's callables for the secondary objectives: closed-form
     kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
-    from the quasi-static centre-of-mass model)."""
+    from the quasi-static centre-of-mass model: the compiled one for the
+    EGPM stack, from the support forces' functions for the DLS-GPM baseline —
+    systems.support_forces.QuasiStaticSupport)."""
     quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
+    tip_over_gradient = (quasi_static.tip_over_gradient if controller == "rannc"
+                         else quasi_static.tip_over_gradient_of_forces)
     params = model.params
     return ObjectiveModel(
         num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
@@ -248,7 +255,7 @@ def objective_model(model, kinematics):
         joint_position_indices=list(range(ARM.start, ARM.stop)),
         joint_reduced_indices=[2, 3, 4],
         joint_lower=list(params.arm_lower_limits), joint_upper=list(params.arm_upper_limits),
-        tip_over_value=tip_over_objective, tip_over_gradient=quasi_static.tip_over_gradient)
+        tip_over_value=tip_over_objective, tip_over_gradient=tip_over_gradient)
 
 
 def role_sizes(scenario):
@@ -275,7 +282,8 @@ def MakeObjectiveSet(scenario, objectives=None):
         ScenarioError naming the objectives field for a spec that cannot be built.
     """
     params = scenario.robot.parameters()
-    robot = objective_model(MobileManipulatorModel(params), ClosedFormKinematics(params))
+    robot = objective_model(MobileManipulatorModel(params), ClosedFormKinematics(params),
+                            scenario.controller)
     built = []
     for entry in scenario.objectives if objectives is None else objectives:
         if isinstance(entry, (str, ObjectiveSpec)):
@@ -428,6 +436,15 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
                 delta=d.delta, lambda_max=d.lambda_max, K_N=d.K_N, control_period=h))
         else:
             controller = builder.AddSystem(controller)
+        if d.objective not in objective_names:
+            raise ScenarioError(f"field 'dls.objective': {d.objective!r} is not one of the "
+                                f"objectives ({', '.join(objective_names)})")
+        gradient = f"{d.objective}_gradient"
+        if not objectives.HasOutputPort(gradient):
+            raise RoleError(f"objectives: no output port {gradient!r} (dls.objective is "
+                            f"{d.objective!r})")
+        builder.Connect(objectives.GetOutputPort(gradient),
+                        controller.GetInputPort("objective_gradient"))
         builder.Connect(measured, controller.GetInputPort("plant_state"))
         for name in ("x_d", "xdot_d", "xddot_d"):
             builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))

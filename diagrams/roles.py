@@ -145,7 +145,7 @@ MOBILE_ROLES = {role.name: role for role in (
 DLS_GPM_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("controller", "wheel and arm torques (N m)",
-         inputs=(("plant_state", "nx"), *_PATH),
+         inputs=(("plant_state", "nx"), *_PATH, ("objective_gradient", "n")),
          outputs=(("actuation", "n"),),
          optional_outputs=(("qdot_dls", "n"), ("damping_factor", "1"))),
 )}

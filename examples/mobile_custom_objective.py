@@ -26,7 +26,8 @@ from diagrams.mobile_control import BuildMobileControlDiagram, MakeObjectiveSet 
 from diagrams.run import SCHEMAS  # noqa: E402
 from diagrams.scenario_io import load_scenario, with_duration  # noqa: E402
 from diagrams.simulate import simulate  # noqa: E402
-from systems.mobile_manipulator import NUM_POSITIONS, MobileManipulatorModel  # noqa: E402
+from systems.mobile_manipulator import NUM_POSITIONS  # noqa: E402
+from systems.mobile_manipulator_model import MobileManipulatorModel  # noqa: E402
 from systems.secondary_objectives import SecondaryObjectives  # noqa: E402
 
 WALL_Y = 1.2  # the wall is the plane y = WALL_Y (m); the platform starts at y = 0

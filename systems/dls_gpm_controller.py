@@ -9,7 +9,7 @@ projection (seed 000, Liu and Li 2006, Eqs. 32, 33; spec mobile_manipulator.md,
 
 x is the end-effector position (3), q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] the
 independent speeds, J = ∂ẋ/∂q̇ (3×5), M̄ = S̄ᵀ M S̄, Ḡ = −S̄ᵀ τ_g
-(systems.mobile_manipulator). Paper gains: α = 0.1, K_D = 10 I3, K_P = 25 I3,
+(systems.nonholonomic_kinematics). Paper gains: α = 0.1, K_D = 10 I3, K_P = 25 I3,
 δ = 0.05, λ_max = 0.07, at 1 kHz.
 
 Choices (ours; the paper does not say):
@@ -21,20 +21,10 @@ Choices (ours; the paper does not say):
   printed law (the default); the spec's value is NULL_SPACE_GAIN_OURS = 10.
 - **V̄ w for w = q̇_dls ≠ q̇.** V̄ = S̄ᵀ (M dS̄/dt + V S̄) is a matrix that
   depends on (ζ, q̇); the plant only gives the product C(ζ, v) v (its bias
-  term b(v)). We take for V the Christoffel (Lagrangian) Coriolis matrix — the
-  factorisation for which dM/dt − 2V is skew — and apply it to u = S̄ w by
-  polarisation of the quadratic form b:
-
-      C(ζ, v) u = [b(ζ, v + u) − b(ζ, v − u)] / 4,      v = S̄ q̇,
-
-  exact because the Christoffel form is the symmetric bilinear form whose
-  diagonal is b (b is purely quadratic in v for this robot: its joints are a
-  planar joint with q̇ = v and revolute joints). Then
-
-      V̄(ζ, q̇) w = S̄ᵀ [M Ṡ̄(q̇) w + C(ζ, S̄q̇) S̄ w + D S̄ w],
-
-  Ṡ̄(q̇) = dS̄/dt along ζ̇ = S̄ q̇, D the joint damping (zero for the reference
-  robot; kept so that V̄ q̇ is exactly the model's V̄ q̇). With this choice
+  term). We take for V the Christoffel (Lagrangian) Coriolis matrix — the
+  factorisation for which dM/dt − 2V is skew — applied to S̄ w by
+  polarisation of the bias term (systems.nonholonomic_kinematics;
+  `MobileManipulatorModel.calc_reduced_velocity_product`). With this choice
   dM̄/dt − 2V̄ is skew too. Tested against the Christoffel symbols from finite
   differences of M, against the model's V̄ q̇ (w = q̇) and against wᵀV̄w =
   ½ wᵀ (dM̄/dt) w.
@@ -44,9 +34,11 @@ Choices (ours; the paper does not say):
   residual is the printed V̄ q̇_dls term (with J̇ q̇_dls it would carry a
   second one, J̇ (q̇ − q̇_dls)).
   `test_closed_loop_error_dynamics_at_the_samples` checks that law.
-- **∂w2/∂q** is the gradient of w2 = −(1/3) Σ (N_i − N̄)² at the quasi-static
-  support forces (centre of mass only; systems.support_forces), with respect
-  to q (wheel components zero).
+- **∂w2/∂q** comes in through the ``objective_gradient`` port, from the
+  diagram's SecondaryObjectives (the scenario's ``dls.objective`` names the
+  objective it climbs). The paper's, the default, is tip_over: the gradient of
+  w2 = −(1/3) Σ (N_i − N̄)² at the quasi-static support forces (centre of mass
+  only; systems.support_forces), with respect to q (wheel components zero).
 - **σ_min** is √λ_min(J Jᵀ) (a symmetric 3×3 eigenvalue problem); the J^#
   solve is systems.small_linalg.damped_right_pinv.
 - **No saturation** in the controller: the plant (and WheelConstraints) clamp
@@ -66,25 +58,20 @@ As printed, the closed loop with the exact model and λ = 0 is
 (zero only where q̇ = q̇_dls, whatever K_N: the printed law has V̄ q̇_dls, not
 V̄ q̇); the tests check this identity on the simulated plant.
 
-One control step evaluates the model once per kind (`DlsGpmModelTerms`): the
-state is set once, then x, J, J̇q̇, M, τ_g, the centre of mass and its Jacobian
-share the plant's position kinematics; the two bias terms of the polarisation
-change only the velocities (≈ 60 µs per step, of which ≈ 11 µs are the
-numpy functions of systems.support_forces).
+One control step sets the model's state once (`MobileManipulatorModel`):
+x, J, J̇q̇, M and τ_g share the plant's position kinematics, and V̄ q̇_dls
+costs two more bias evaluations at shifted velocities.
 """
 
 import math
 
 import numpy as np
 from numba import njit
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
-from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
-                                        ClosedFormCentreOfMass, MobileManipulatorModel,
-                                        fill_reduced_velocity_matrix, joint_damping)
+from systems.mobile_manipulator import NUM_POSITIONS, NUM_REDUCED
+from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.small_linalg import damped_right_pinv, smallest_singular_value
-from systems.support_forces import QuasiStaticSupport, tip_over_objective_gradient
 
 TASK_DIM = 3
 
@@ -170,34 +157,6 @@ def dls_gpm_resolve(J, Jdot_qdot, e, xdot_d, xddot_d, qdot, grad, alpha, K_D, K_
 
 
 @njit(cache=True)
-def reduced_velocity_matrix_rate_times(phi, qdot, w, r, b, out):
-    """out (8) = Ṡ̄(ζ, q̇) w, Ṡ̄ = dS̄/dt along ζ̇ = S̄ q̇: only the platform's
-    translation rows, φ̇ (r/2)(w_L + w_R) [−sinφ, cosφ], φ̇ = r/(2b)(q̇_R − q̇_L)."""
-    out[:] = 0.0
-    phi_dot = r / (2.0 * b) * (qdot[1] - qdot[0])
-    speed = 0.5 * r * (w[0] + w[1])
-    out[0] = -math.sin(phi) * phi_dot * speed
-    out[1] = math.cos(phi) * phi_dot * speed
-
-
-@njit(cache=True)
-def velocity_product_into(M, S_bar, Sdot_w, b_plus, b_minus, damping, u, out):
-    """out (k) = V̄ w = S̄ᵀ [M Ṡ̄w + (b(v + u) − b(v − u))/4 + D u], u = S̄ w."""
-    n, k = S_bar.shape
-    z = np.empty(n)
-    for i in range(n):
-        s = 0.25 * (b_plus[i] - b_minus[i]) + damping[i] * u[i]
-        for j in range(n):
-            s += M[i, j] * Sdot_w[j]
-        z[i] = s
-    for a in range(k):
-        s = 0.0
-        for i in range(n):
-            s += S_bar[i, a] * z[i]
-        out[a] = s
-
-
-@njit(cache=True)
 def dls_gpm_torque_into(M, S_bar, gravity, qddot_c, V_bar_w, tau):
     """tau = M̄ q̈_c + V̄w + Ḡ = S̄ᵀ (M S̄ q̈_c − τ_g) + V̄w, without forming M̄."""
     n, k = S_bar.shape
@@ -241,89 +200,6 @@ def dls_gpm_velocity(J, xdot_d, grad_w2, alpha=PAPER_ALPHA, damping_sq=0.0):
 
 
 # --------------------------------------------------------------------------------------
-# The model's quantities, one evaluation of each kind per step
-
-class DlsGpmModelTerms:
-    """What one control step needs from a MobileManipulatorModel, evaluated
-    once each at (ζ, q̇), into buffers owned by this object.
-
-    After `evaluate(ζ, q̇)`: x (3), J (3×5), Jdot_qdot J̇q̇ (3), M (8×8),
-    gravity τ_g (8), S_bar S̄ (8×5), support_forces N_qs (3) and
-    tip_over_gradient ∂w2/∂q (5) at the quasi-static N. Then
-    `velocity_product(w)` returns V̄(ζ, q̇) w (two bias evaluations of the
-    plant, at v ± S̄w; it leaves the model context's velocities changed).
-
-    Uses the model's plant and its own context (not thread-safe, like the model).
-    """
-
-    def __init__(self, model):
-        self.model = model
-        plant = model.plant
-        self._plant = plant
-        self._ctx = model.context
-        self._E = plant.GetFrameByName(END_EFFECTOR_FRAME)
-        self._W = plant.world_frame()
-        self._zero3 = np.zeros(3)
-        self._r = float(model.params.wheel_radius)
-        self._b = float(model.params.half_track)
-        self._damping = joint_damping(plant)
-        self._quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
-        self._state = np.zeros(2 * NUM_POSITIONS)
-        self._v = self._state[NUM_POSITIONS:]
-        self.S_bar = np.zeros((NUM_POSITIONS, NUM_REDUCED))
-        self._Sdot_w = np.zeros(NUM_POSITIONS)
-        self._phi = 0.0
-        self.qdot = np.zeros(NUM_REDUCED)
-        self._V_bar_w = np.zeros(NUM_REDUCED)
-
-    def evaluate(self, zeta, qdot):
-        plant, ctx = self._plant, self._ctx
-        self._phi = float(zeta[PHI])
-        fill_reduced_velocity_matrix(self._phi, self._r, self._b, self.S_bar)
-        self.qdot[:] = qdot
-        self._state[:NUM_POSITIONS] = zeta
-        self._v[:] = self.S_bar @ self.qdot
-        plant.SetPositionsAndVelocities(ctx, self._state)
-        kV = JacobianWrtVariable.kV
-        E, W = self._E, self._W
-        J_zeta = plant.CalcJacobianTranslationalVelocity(ctx, kV, E, self._zero3, W, W)
-        self.x = E.CalcPoseInWorld(ctx).translation()
-        self.J = J_zeta @ self.S_bar
-        # J̇q̇ = J̇_ζ ζ̇ + J_ζ Ṡ̄ q̇ (as MobileManipulatorModel.reduced_jacobian_bias).
-        reduced_velocity_matrix_rate_times(self._phi, self.qdot, self.qdot, self._r, self._b,
-                                           self._Sdot_w)
-        self.Jdot_qdot = (plant.CalcBiasTranslationalAcceleration(
-            ctx, kV, E, self._zero3, W, W)[:, 0] + J_zeta @ self._Sdot_w)
-        self.M = plant.CalcMassMatrix(ctx)
-        self.gravity = plant.CalcGravityGeneralizedForces(ctx)
-        # Quasi-static support forces and ∂w2/∂q (closed-form centre of mass).
-        self.support_forces, dN = self._quasi_static(zeta)
-        self.tip_over_gradient = tip_over_objective_gradient(self.support_forces, dN)
-        return self
-
-    def velocity_product(self, w):
-        """V̄(ζ, q̇) w (5) at the last evaluate()'s state (module docstring)."""
-        plant, ctx = self._plant, self._ctx
-        w = np.asarray(w, dtype=float)
-        u = self.S_bar @ w
-        plant.SetVelocities(ctx, self._v + u)
-        b_plus = plant.CalcBiasTerm(ctx)
-        plant.SetVelocities(ctx, self._v - u)
-        b_minus = plant.CalcBiasTerm(ctx)
-        reduced_velocity_matrix_rate_times(self._phi, self.qdot, w, self._r, self._b,
-                                           self._Sdot_w)
-        velocity_product_into(self.M, self.S_bar, self._Sdot_w, b_plus, b_minus, self._damping,
-                              u, self._V_bar_w)
-        return self._V_bar_w.copy()
-
-
-def reduced_velocity_product(model, zeta, qdot, w):
-    """V̄(ζ, q̇) w (5) for a MobileManipulatorModel (module docstring: the
-    Christoffel Coriolis matrix by polarisation of the plant's bias term)."""
-    return DlsGpmModelTerms(model).evaluate(zeta, qdot).velocity_product(w)
-
-
-# --------------------------------------------------------------------------------------
 # The system
 
 def _gain(name, value, size, positive):
@@ -354,15 +230,16 @@ def _scalar(name, value, positive):
 
 
 class DlsGpmController(LeafSystem):
-    """DLS model-based controller with classic GPM on the tip-over objective
-    w2 (paper Eqs. 32, 33; module docstring for the law and our choices).
+    """DLS model-based controller with classic GPM on a secondary objective,
+    the paper's tip-over w2 (Eqs. 32, 33; module docstring for the law and
+    our choices).
 
     Args:
-        model: a systems.mobile_manipulator.MobileManipulatorModel (its plant
-            and private context are the controller's model; pass one of its
-            own — the controller sets the context's state at every step).
+        model: a systems.mobile_manipulator_model.MobileManipulatorModel (its
+            plant and private context are the controller's model; pass one of
+            its own — the controller sets the model's state at every step).
             None builds one for the reference robot.
-        alpha: α ≥ 0, gradient-projection gain on ∂w2/∂q (rad/s per N²/rad).
+        alpha: α ≥ 0, gradient-projection gain on ∂w/∂q (rad/s per N²/rad for w2).
         K_D: diagonal of K_D (1/s), scalar or 3 entries, > 0.
         K_P: diagonal of K_P (1/s²), scalar or 3 entries, > 0.
         delta: δ > 0, the σ_min(J) below which damping switches on (m/rad).
@@ -379,6 +256,7 @@ class DlsGpmController(LeafSystem):
         - x_d
         - xdot_d
         - xddot_d
+        - objective_gradient
         output_ports:
         - actuation
         - qdot_dls
@@ -386,18 +264,19 @@ class DlsGpmController(LeafSystem):
         - sigma_min
         - task_error
         - task_velocity_error
-        - tip_over_gradient
         - null_space_velocity_error
 
     ``plant_state`` is the plant's [ζ; ζ̇] (16); q̇ = ζ̇[3:8]. ``x_d``,
     ``xdot_d``, ``xddot_d`` (3 each, m, m/s, m/s²), e.g. from
-    EndEffectorTrajectory. Outputs, all held from the last sample:
-    ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3] (N m, not clamped);
-    ``qdot_dls`` q̇_dls (5); ``damping_factor`` λ² (1); ``sigma_min`` σ_min(J)
-    (1); ``task_error`` e_x = x − x_d (3, m); ``task_velocity_error`` ė_x =
-    J q̇ − ẋ_d (3, m/s); ``tip_over_gradient`` ∂w2/∂q at the quasi-static N
-    (5, N²/rad); ``null_space_velocity_error`` (I − J^#J)(q̇ − q̇_dls) (5),
-    the self-motion that no term of the printed law corrects.
+    EndEffectorTrajectory. ``objective_gradient`` ∂w/∂q (5) of the objective
+    the GPM climbs at the same state, e.g. SecondaryObjectives'
+    ``tip_over_gradient``. Outputs, all held from the last sample (the
+    discrete state): ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3] (N m, not
+    clamped); ``qdot_dls`` q̇_dls (5); ``damping_factor`` λ² (1);
+    ``sigma_min`` σ_min(J) (1); ``task_error`` e_x = x − x_d (3, m);
+    ``task_velocity_error`` ė_x = J q̇ − ẋ_d (3, m/s);
+    ``null_space_velocity_error`` (I − J^#J)(q̇ − q̇_dls) (5), the
+    self-motion that no term of the printed law corrects.
     """
 
     def __init__(self, model=None, *, alpha=PAPER_ALPHA, K_D=PAPER_K_D, K_P=PAPER_K_P,
@@ -417,21 +296,24 @@ class DlsGpmController(LeafSystem):
         self.lambda_max = _scalar("lambda_max", lambda_max, positive=False)
         self.K_N = _gain("K_N", K_N, n, positive=False)
         self.control_period = _scalar("control_period", control_period, positive=True)
-        self._terms = DlsGpmModelTerms(model)
+        self._model = model
         nx = 2 * NUM_POSITIONS
 
         self._state_port = self.DeclareVectorInputPort("plant_state", nx)
         self._xd_port = self.DeclareVectorInputPort("x_d", m)
         self._xdd_port = self.DeclareVectorInputPort("xdot_d", m)
         self._xddd_port = self.DeclareVectorInputPort("xddot_d", m)
+        self._gradient_port = self.DeclareVectorInputPort("objective_gradient", n)
 
         self._outputs = {}
         for name, size in (("actuation", n), ("qdot_dls", n), ("damping_factor", 1),
                            ("sigma_min", 1), ("task_error", m), ("task_velocity_error", m),
-                           ("tip_over_gradient", n), ("null_space_velocity_error", n)):
+                           ("null_space_velocity_error", n)):
             self._outputs[name] = self.DeclareDiscreteState(size)
             self.DeclareStateOutputPort(name, self._outputs[name])
-        # Scratch for the kernels.
+        # Scratch for the kernels (overwritten at every step; the step's values
+        # live in the discrete state).
+        self._e = np.zeros(m)
         self._J_pinv = np.zeros((n, m))
         self._qdot_dls = np.zeros(n)
         self._qddot_c = np.zeros(n)
@@ -444,40 +326,27 @@ class DlsGpmController(LeafSystem):
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(self.control_period, 0.0, self._update)
 
-    def control_step(self, state, x_d, xdot_d, xddot_d):
-        """One step of the law on plain arrays; returns τ (5, a view of an internal
-        buffer) and fills the other outputs' buffers (see `last_outputs`)."""
-        zeta = state[:NUM_POSITIONS]
-        qdot = state[NUM_POSITIONS + 3:]
-        t = self._terms.evaluate(zeta, qdot)
-        self._e = t.x - x_d
-        dls_gpm_resolve(t.J, t.Jdot_qdot, self._e, xdot_d, xddot_d, t.qdot,
-                        t.tip_over_gradient, self.alpha, self.K_D, self.K_P, self.K_N,
-                        self.delta, self.lambda_max, self._J_pinv, self._qdot_dls,
-                        self._qddot_c, self._edot, self._null_error, self._info)
-        self._V_bar_w = t.velocity_product(self._qdot_dls)
-        dls_gpm_torque_into(t.M, t.S_bar, t.gravity, self._qddot_c, self._V_bar_w, self._tau)
-        return self._tau
-
-    def last_outputs(self):
-        """The outputs of the last control_step, by port name (copies), plus
-        the commanded acceleration ``qddot_c`` (the bracket) and ``V_bar_qdot_dls``."""
-        return {"actuation": self._tau.copy(), "qdot_dls": self._qdot_dls.copy(),
-                "damping_factor": self._info[:1].copy(), "sigma_min": self._info[1:].copy(),
-                "task_error": self._e.copy(), "task_velocity_error": self._edot.copy(),
-                "tip_over_gradient": self._terms.tip_over_gradient.copy(),
-                "null_space_velocity_error": self._null_error.copy(),
-                "qddot_c": self._qddot_c.copy(), "V_bar_qdot_dls": self._V_bar_w.copy()}
-
     def _update(self, context, discrete_state):
-        tau = self.control_step(self._state_port.Eval(context), self._xd_port.Eval(context),
-                                self._xdd_port.Eval(context), self._xddd_port.Eval(context))
+        """One step of the law at the inputs' values (module docstring)."""
+        state = self._state_port.Eval(context)
+        qdot = state[NUM_POSITIONS + 3:]
+        model = self._model
+        model.set_state(state[:NUM_POSITIONS], qdot)
+        J = model.calc_reduced_jacobian()
+        np.subtract(model.calc_end_effector_position(), self._xd_port.Eval(context), out=self._e)
+        dls_gpm_resolve(J, model.calc_reduced_jacobian_bias(), self._e,
+                        self._xdd_port.Eval(context), self._xddd_port.Eval(context), qdot,
+                        self._gradient_port.Eval(context), self.alpha, self.K_D, self.K_P,
+                        self.K_N, self.delta, self.lambda_max, self._J_pinv, self._qdot_dls,
+                        self._qddot_c, self._edot, self._null_error, self._info)
+        M, gravity = model.calc_mass_matrix(), model.calc_gravity_generalized_forces()
+        V_bar_w = model.calc_reduced_velocity_product(self._qdot_dls)
+        dls_gpm_torque_into(M, model.S_bar, gravity, self._qddot_c, V_bar_w, self._tau)
         o = self._outputs
-        discrete_state.set_value(o["actuation"], tau)
+        discrete_state.set_value(o["actuation"], self._tau)
         discrete_state.set_value(o["qdot_dls"], self._qdot_dls)
         discrete_state.set_value(o["damping_factor"], self._info[:1])
         discrete_state.set_value(o["sigma_min"], self._info[1:])
         discrete_state.set_value(o["task_error"], self._e)
         discrete_state.set_value(o["task_velocity_error"], self._edot)
-        discrete_state.set_value(o["tip_over_gradient"], self._terms.tip_over_gradient)
         discrete_state.set_value(o["null_space_velocity_error"], self._null_error)

@@ -37,8 +37,9 @@ Eq. 18 has two readings, selected by ``distribution`` (`DISTRIBUTIONS`):
 
 Choices the paper leaves open (ours):
 
-- The input is a normalised safety margin u_i, not the raw objective
-  (`singularity_margin`, `tip_over_margin`; the spec's reading).
+- The input is a normalised safety margin u_i, not the raw objective (the
+  spec's reading); each objective computes its own (`margin`, in
+  systems.secondary_objectives).
 - The headroom is clipped at zero: a joint already at or beyond its speed
   limit in the gradient's direction gets no headroom (the printed formula
   would give a negative gain, but the paper requires k_sij ≥ 0). In the
@@ -75,22 +76,6 @@ OUTPUT_CENTROIDS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # × k_siM (or k_sijM)
 INPUT_HALF_WIDTH = 0.25
 # Centroid (as a fraction of k_siM) of the consequent of each rule, in rule order.
 RULE_CONSEQUENTS = np.array([OUTPUT_CENTROIDS[OUTPUT_SETS.index(RULES[s])] for s in INPUT_SETS])
-
-
-def singularity_margin(w1, w1_safe):
-    """u1 = min(w1 / w1_safe, 1) (ours): 0 at a singularity, 1 once the
-    manipulability reaches w1_safe > 0."""
-    return min(max(w1, 0.0) / w1_safe, 1.0)
-
-
-def tip_over_margin(support_forces):
-    """u2 = max(min(N) / N̄, 0) (ours): 1 when the wheels share the load evenly,
-    0 when one is about to lift off (or the mean load N̄ is not positive)."""
-    N = np.asarray(support_forces, dtype=float).tolist()
-    mean = sum(N) / len(N)
-    if not mean > 0.0:
-        return 0.0
-    return max(min(N) / mean, 0.0)
 
 
 @njit(cache=True)

@@ -22,10 +22,17 @@ Gradients:
   points' Jacobians; at a switch of the closest pair it is one-sided, at zero
   distance it is returned as zero).
 
-Safety margins u ∈ [0, 1] for the fuzzy planner (1 = safe): u1 and u2 are the
-spec's (`systems.fuzzy_self_motion_planner`); for joint limits
-u = 1 − max_i |q_i − q̄_i| / ((q_iM − q_im)/2) and for obstacles
-u = min(d / d_safe, 1) are ours.
+Each objective owns its safety margin u ∈ [0, 1] (1 = safe), the fuzzy
+planner's input (systems.fuzzy_self_motion_planner): u1 = min(w1 / w1_safe, 1)
+and u2 = max(min(N) / N̄, 0) are the spec's readings (`singularity_margin`,
+`tip_over_margin`); for joint limits u = 1 − max_i |q_i − q̄_i| / ((q_iM − q_im)/2)
+and for obstacles u = min(d / d_safe, 1) are ours.
+
+Every objective follows one protocol (`Objective`): ``name``,
+``needs_support_forces``, ``value(ζ, N) → w``, ``gradient(ζ, N) → ∂w/∂q (n,)``,
+``margin(ζ, w, N) → u``, and ``__call__(ζ, N) → (w, ∂w/∂q)`` for both in one
+pass (the base class derives the pair from the two methods or the two
+methods from the pair, whichever the objective writes).
 
 A scenario lists its objectives as data: a list of names, or of
 ``ObjectiveSpec(name, params)``, built in that order by `build_objectives` from
@@ -48,7 +55,6 @@ from numba import njit
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from systems.fuzzy_self_motion_planner import singularity_margin, tip_over_margin
 from systems.small_linalg import cholesky_solve
 
 JACOBIAN_FD_STEP = 1e-5
@@ -97,6 +103,22 @@ def _manipulability_kernel(J, dJ, gradient):
     return w
 
 
+def singularity_margin(w1, w1_safe):
+    """u1 = min(w1 / w1_safe, 1) (ours): 0 at a singularity, 1 once the
+    manipulability reaches w1_safe > 0."""
+    return min(max(w1, 0.0) / w1_safe, 1.0)
+
+
+def tip_over_margin(support_forces):
+    """u2 = max(min(N) / N̄, 0) (ours): 1 when the wheels share the load evenly,
+    0 when one is about to lift off (or the mean load N̄ is not positive)."""
+    N = np.asarray(support_forces, dtype=float).tolist()
+    mean = sum(N) / len(N)
+    if not mean > 0.0:
+        return 0.0
+    return max(min(N) / mean, 0.0)
+
+
 def jacobian_derivatives_fd(kinematics, zeta, tangent=None, step=JACOBIAN_FD_STEP):
     """dJ (n, m, n): central differences of J(ζ) along the columns of S̄ (tangent,
     (nζ, n); identity by default)."""
@@ -137,10 +159,43 @@ def obstacle_distance_objective(points, point_jacobians, obstacles):
 
 
 # --------------------------------------------------------------------------------------
-# Objectives: each is called as objective(ζ, support_forces) → (w, ∂w/∂q (n,)) and
-# has margin(ζ, w, support_forces) → u ∈ [0, 1].
+# Objectives
 
-class Manipulability:
+class Objective:
+    """The protocol of a secondary objective w(ζ) (maximised); N, the support
+    forces, is passed to every method and read only if needs_support_forces.
+
+    A subclass sets ``name`` and writes ``margin`` and either ``value`` and
+    ``gradient`` or ``__call__`` (then the other two come from it); one that
+    can share work between w and ∂w/∂q writes all three.
+    """
+
+    # The objective's name (a key of OBJECTIVES for the built-in ones).
+    name = ""
+    # True if value or margin read the support forces N.
+    needs_support_forces = False
+
+    def value(self, zeta, support_forces=None):
+        """w at ζ."""
+        return self(zeta, support_forces)[0]
+
+    def gradient(self, zeta, support_forces=None):
+        """∂w/∂q (n,), over the reduced speeds (module doc)."""
+        return self(zeta, support_forces)[1]
+
+    def __call__(self, zeta, support_forces=None):
+        """(w, ∂w/∂q) at ζ."""
+        if type(self).value is Objective.value or type(self).gradient is Objective.gradient:
+            raise NotImplementedError(f"objective {self.name!r} writes neither __call__ nor "
+                                      f"value and gradient")
+        return self.value(zeta, support_forces), self.gradient(zeta, support_forces)
+
+    def margin(self, zeta, w, support_forces=None):
+        """Safety margin u ∈ [0, 1] (1 = safe) at ζ, with w = value(ζ, N)."""
+        raise NotImplementedError(f"objective {self.name!r} has no margin")
+
+
+class Manipulability(Objective):
     """w1 = sqrt(det(J Jᵀ)) and its gradient (module doc)."""
 
     name = "manipulability"
@@ -172,7 +227,7 @@ class Manipulability:
         return singularity_margin(w, self.w1_safe)
 
 
-class JointLimits:
+class JointLimits(Objective):
     """The joint-limit objective over the joints at ζ[position_indices], whose
     reduced speeds are q̇[reduced_indices]."""
 
@@ -208,7 +263,7 @@ class JointLimits:
                              0.0, 1.0))
 
 
-class ObstacleDistance:
+class ObstacleDistance(Objective):
     """min distance between critical points (callable ζ → (points (k, d),
     Jacobians (k, d, n))) and point obstacles (o, d)."""
 
@@ -233,7 +288,7 @@ class ObstacleDistance:
         return min(max(w, 0.0) / self.d_safe, 1.0)
 
 
-class TipOver:
+class TipOver(Objective):
     """The w2 hook: value(N) and gradient(ζ) come from the plant (module doc)."""
 
     name = "tip_over"
@@ -242,16 +297,15 @@ class TipOver:
     def __init__(self, value, gradient):
         self._value, self._gradient = value, gradient
 
-    def __call__(self, zeta, support_forces=None):
-        if support_forces is None:
-            raise ValueError("objective 'tip_over' needs the support forces N")
-        return float(self._value(support_forces)), np.asarray(self._gradient(zeta), dtype=float)
-
     def value(self, zeta, support_forces=None):
-        """w2 alone (no quasi-static gradient)."""
+        """w2 of the support forces N."""
         if support_forces is None:
             raise ValueError("objective 'tip_over' needs the support forces N")
         return float(self._value(support_forces))
+
+    def gradient(self, zeta, support_forces=None):
+        """∂w2/∂q of the plant's quasi-static model at ζ (N not read)."""
+        return np.asarray(self._gradient(zeta), dtype=float)
 
     def margin(self, zeta, w, support_forces=None):
         return tip_over_margin(support_forces)
@@ -377,6 +431,15 @@ class ObjectiveSet:
         return np.array([o.value(zeta, support_forces) if hasattr(o, "value")
                          else o(zeta, support_forces)[0] for o in self.objectives], dtype=float)
 
+    def gradient(self, i, zeta, support_forces=None):
+        """∂w_i/∂q (n,) of objective i alone, as the objective computes it
+        (`gradient(ζ, N)` where it has one, else its full evaluation's; no
+        round-off zeroing, unlike `evaluate`)."""
+        o = self.objectives[i]
+        g = o.gradient(zeta, support_forces) if hasattr(o, "gradient") else o(zeta,
+                                                                              support_forces)[1]
+        return np.asarray(g, dtype=float)
+
     def evaluate(self, zeta, support_forces=None):
         """w (n_s,), ∂w/∂q (n_s, n), safety margins u (n_s,).
 
@@ -424,9 +487,14 @@ class SecondaryObjectives(LeafSystem):
         - objectives
         - objective_gradients
         - safety_margins
+        - <name>_gradient (one per objective)
 
-    ``objectives`` w (n_s), ``objective_gradients`` ∂w_i/∂q row-major (n_s n),
-    ``safety_margins`` u (n_s); direct feedthrough.
+    ``objectives`` w (n_s), ``objective_gradients`` ∂w_i/∂q row-major (n_s n,
+    round-off entries zeroed for the planner: ObjectiveSet.evaluate),
+    ``safety_margins`` u (n_s); ``<name>_gradient`` (n) the gradient of the
+    objective of that name alone, as it computes it (what a controller that
+    climbs one objective reads, e.g. ``tip_over_gradient``); direct
+    feedthrough. The objectives' names must be distinct.
     """
 
     def __init__(self, objectives, num_positions, num_velocities=None, num_supports=3):
@@ -450,6 +518,12 @@ class SecondaryObjectives(LeafSystem):
         for i, (name, size) in ((1, ("objective_gradients", n_s * n)),
                                 (2, ("safety_margins", n_s))):
             self.DeclareVectorOutputPort(name, size, self._output(i), {self._cache.ticket()})
+        if len(set(self.objective_names)) != n_s:
+            raise ValueError(f"SecondaryObjectives: the objectives' names must be distinct, "
+                             f"got {self.objective_names}")
+        for i, name in enumerate(self.objective_names):
+            self.DeclareVectorOutputPort(f"{name}_gradient", n, self._gradient_output(i),
+                                         {self.all_input_ports_ticket()})
 
     def _calc_values(self, context, output):
         zeta = self._state_port.Eval(context)[:self._nq]
@@ -465,4 +539,14 @@ class SecondaryObjectives(LeafSystem):
     def _output(self, i):
         def calc(context, output):
             output.set_value(self._cache.Eval(context)[i])
+        return calc
+
+    def _gradient_output(self, i):
+        objective_set = self._objectives
+        needs_support_forces = objective_set.objectives[i].needs_support_forces
+
+        def calc(context, output):
+            zeta = self._state_port.Eval(context)[:self._nq]
+            N = self._support_port.Eval(context) if needs_support_forces else None
+            output.set_value(objective_set.gradient(i, zeta, N))
         return calc

@@ -31,10 +31,10 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from systems.mobile_manipulator import (BASE_JOINT_NAME, NUM_POSITIONS, PHI, PLATFORM_BODY,
-                                        REFERENCE_ROBOT, constraint_bias,
-                                        fill_constraint_matrix, joint_damping)
-from systems.rigid_body_tree import (TreeModel, link_wrench, tree_kinematics, tree_mass_matrix,
-                                     tree_rnea)
+                                        REFERENCE_ROBOT)
+from systems.nonholonomic_kinematics import constraint_bias, fill_constraint_matrix
+from systems.rigid_body_tree import (TreeModel, joint_damping, link_wrench, tree_kinematics,
+                                     tree_mass_matrix, tree_rnea)
 from systems.small_linalg import cholesky_solve
 
 # Default drift-correction rate α (1/s): fast against the motion (≲ 10 rad/s),

@@ -190,7 +190,8 @@ def test_the_papers_gains_are_beyond_the_discrete_limit_of_this_robot():
     1 kHz): K_P + K/φ = 25 + 3/0.05 = 85 is unstable, 25 + 3/0.5 = 31 is not, and the
     printed sgn term has no margin at all."""
     from systems.egpm_resolver import deterministic_null_basis
-    from systems.mobile_manipulator import REFERENCE_ROBOT, MobileManipulatorModel
+    from systems.mobile_manipulator import REFERENCE_ROBOT
+    from systems.mobile_manipulator_model import MobileManipulatorModel
 
     model = MobileManipulatorModel(REFERENCE_ROBOT)
     zeta, qdot = np.zeros(8), np.zeros(5)

@@ -16,14 +16,20 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from systems.dls_gpm_controller import (DlsGpmController, DlsGpmModelTerms, damping_factor,
-                                        damping_schedule, dls_gpm_velocity, dls_pseudo_inverse,
-                                        reduced_velocity_matrix_rate_times,
-                                        reduced_velocity_product)
+from diagrams.mobile_control import BuildMobileControlDiagram, objective_model
+from diagrams.run import KINDS
+from diagrams.scenario_io import ScenarioError, load_scenario
+from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
+from systems.dls_gpm_controller import (DlsGpmController, damping_factor, damping_schedule,
+                                        dls_gpm_velocity, dls_pseudo_inverse)
 from systems.end_effector_trajectory import PAPER_START, EndEffectorTrajectory, end_effector_path
-from systems.mobile_manipulator import (REFERENCE_ROBOT, AddMobileManipulator,
-                                        MobileManipulatorModel, reduced_velocity_matrix)
-from systems.support_forces import (SupportForces, quasi_static_support_force_gradient_of,
+from systems.mobile_manipulator import REFERENCE_ROBOT, AddMobileManipulator
+from systems.mobile_manipulator_model import MobileManipulatorModel
+from systems.nonholonomic_kinematics import (reduced_velocity_matrix,
+                                             reduced_velocity_matrix_rate_times)
+from systems.secondary_objectives import SecondaryObjectives, build_objectives
+from systems.support_forces import (QuasiStaticSupport, SupportForces,
+                                    quasi_static_support_force_gradient_of,
                                     quasi_static_support_forces_of, tip_over_objective_gradient)
 from systems.wheel_constraints import WheelConstraints
 
@@ -116,23 +122,46 @@ def test_qdot_dls_range_and_null_space_parts():
 
 # --- Model terms and V̄ w --------------------------------------------------------------
 
-def test_model_terms_are_the_models(model):
-    """One evaluation per kind gives what the model's own methods give."""
-    terms = DlsGpmModelTerms(MobileManipulatorModel())
+def test_one_state_setting_gives_the_per_call_methods(model):
+    """set_state once, then every calc_*: what the methods of ζ (and q̇) give,
+    also after V̄w (which shifts the context's velocities) and in any order."""
+    stepped = MobileManipulatorModel()
     rng = np.random.default_rng(4)
     for _ in range(5):
         zeta, qdot = random_zeta(rng), rng.normal(size=5) * [5, 5, 1, 1, 1]
-        t = terms.evaluate(zeta, qdot)
-        M_bar, _, G_bar = model.reduced_dynamics(zeta, qdot)
-        np.testing.assert_allclose(t.x, model.end_effector_position(zeta), atol=1e-14)
-        np.testing.assert_allclose(t.J, model.reduced_jacobian(zeta), atol=1e-14)
-        np.testing.assert_allclose(t.Jdot_qdot, model.reduced_jacobian_bias(zeta, qdot),
+        w = rng.normal(size=5)
+        M_bar, V_bar_qdot, G_bar = model.reduced_dynamics(zeta, qdot)
+        stepped.set_state(zeta, qdot)
+        V_bar_w = stepped.calc_reduced_velocity_product(w).copy()
+        S_bar, M = stepped.S_bar, stepped.calc_mass_matrix()
+        np.testing.assert_allclose(stepped.calc_end_effector_position(),
+                                   model.end_effector_position(zeta), atol=1e-14)
+        np.testing.assert_allclose(stepped.calc_reduced_jacobian(), model.reduced_jacobian(zeta),
+                                   atol=1e-14)
+        np.testing.assert_array_equal(stepped.calc_reduced_jacobian_bias(),
+                                      model.reduced_jacobian_bias(zeta, qdot))
+        np.testing.assert_allclose(S_bar.T @ M @ S_bar, M_bar, atol=1e-12)
+        np.testing.assert_allclose(-S_bar.T @ stepped.calc_gravity_generalized_forces(), G_bar,
                                    atol=1e-12)
-        np.testing.assert_allclose(t.S_bar.T @ t.M @ t.S_bar, M_bar, atol=1e-12)
-        np.testing.assert_allclose(-t.S_bar.T @ t.gravity, G_bar, atol=1e-12)
-        np.testing.assert_allclose(t.support_forces, quasi_static_support_forces_of(model, zeta),
-                                   atol=1e-10)
-        np.testing.assert_allclose(t.tip_over_gradient, grad_w2(model, zeta), atol=1e-8)
+        np.testing.assert_array_equal(stepped.calc_reduced_dynamics()[1], V_bar_qdot)
+        np.testing.assert_array_equal(V_bar_w, model.reduced_velocity_product(zeta, qdot, w))
+
+
+def test_the_gradient_the_diagram_feeds_is_the_plants_quasi_static_one(model):
+    """The tip-over objective of the DLS-GPM diagram (closed-form centre of
+    mass, support forces' functions) gives N_qs and ∂w2/∂q of the plant's
+    centre of mass."""
+    quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass())
+    tip_over, = build_objectives(["tip_over"], objective_model(
+        model, ClosedFormKinematics(), "dls_gpm")).objectives
+    rng = np.random.default_rng(14)
+    for _ in range(5):
+        zeta = random_zeta(rng)
+        np.testing.assert_allclose(quasi_static(zeta)[0],
+                                   quasi_static_support_forces_of(model, zeta), atol=1e-10)
+        np.testing.assert_allclose(tip_over.gradient(zeta), grad_w2(model, zeta), atol=1e-8)
+        np.testing.assert_array_equal(tip_over.gradient(zeta),
+                                      quasi_static.tip_over_gradient_of_forces(zeta))
 
 
 def test_reduced_velocity_matrix_rate_against_finite_differences():
@@ -182,20 +211,20 @@ def test_velocity_product_against_christoffel_symbols_and_the_model(model):
         M = plant.CalcMassMatrix(context)
         expected = S_bar.T @ (M @ S_dot @ w
                               + christoffel_product_fd(plant, context, zeta, zdot, S_bar @ w))
-        got = reduced_velocity_product(model, zeta, qdot, w)
+        got = model.reduced_velocity_product(zeta, qdot, w)
         scale = np.abs(expected).max()
         assert scale > 0.1
         np.testing.assert_allclose(got, expected, atol=1e-7 * max(scale, 1.0))
         worst = max(worst, np.abs(got - expected).max() / scale)
         # w = q̇: the model's V̄ q̇ (bias term, no polarisation needed).
-        np.testing.assert_allclose(reduced_velocity_product(model, zeta, qdot, qdot),
+        np.testing.assert_allclose(model.reduced_velocity_product(zeta, qdot, qdot),
                                    model.reduced_dynamics(zeta, qdot)[1], atol=1e-10)
         # Skew: wᵀ (dM̄/dt − 2V̄) w = 0, dM̄/dt by central differences along ζ̇.
         M_dot = (model.reduced_dynamics(zeta + h * zdot, qdot)[0]
                  - model.reduced_dynamics(zeta - h * zdot, qdot)[0]) / (2 * h)
         assert w @ got == pytest.approx(0.5 * w @ M_dot @ w, abs=1e-6 * scale)
         # Linear in w.
-        np.testing.assert_allclose(reduced_velocity_product(model, zeta, qdot, -2.5 * w),
+        np.testing.assert_allclose(model.reduced_velocity_product(zeta, qdot, -2.5 * w),
                                    -2.5 * got, atol=1e-10 * scale)
     print(f"\nV̄w vs Christoffel(FD of M): worst relative error {worst:.1e}")
 
@@ -217,8 +246,19 @@ def printed_law(model, state, x_d, xdot_d, xddot_d, alpha, delta, lambda_max, K_
     M_bar, _, G_bar = model.reduced_dynamics(zeta, qdot)
     bracket = (J_pinv @ (xddot_d - model.reduced_jacobian_bias(zeta, qdot) - K_D * edot
                          - K_P * e) + P @ (K_N * (qdot_dls - qdot)))
-    tau = M_bar @ bracket + reduced_velocity_product(model, zeta, qdot, qdot_dls) + G_bar
+    tau = M_bar @ bracket + model.reduced_velocity_product(zeta, qdot, qdot_dls) + G_bar
     return tau, qdot_dls, lam_sq
+
+
+def control_step(controller, context, state, x_d, xdot_d, xddot_d, gradient):
+    """The discrete state one periodic update gives at these inputs (Drake's
+    EvalUniquePeriodicDiscreteUpdate), as the output ports then read it."""
+    for name, value in (("plant_state", state), ("x_d", x_d), ("xdot_d", xdot_d),
+                        ("xddot_d", xddot_d), ("objective_gradient", gradient)):
+        controller.GetInputPort(name).FixValue(context, value)
+    context.SetDiscreteState(controller.EvalUniquePeriodicDiscreteUpdate(context))
+    return {controller.get_output_port(i).get_name(): controller.get_output_port(i).Eval(context)
+            for i in range(controller.num_output_ports())}
 
 
 @pytest.mark.parametrize("K_N", [0.0, 10.0])
@@ -226,6 +266,7 @@ def test_control_step_is_the_printed_law(model, K_N):
     """At random states, stretched (σ_min ≈ 0.07) and near-singular (arm up,
     σ_min < δ: damped) configurations."""
     controller = DlsGpmController(MobileManipulatorModel(), K_N=K_N)
+    context = controller.CreateDefaultContext()
     rng = np.random.default_rng(7)
     zetas = [random_zeta(rng) for _ in range(4)] + [
         np.zeros(8), np.array([0.1, 0.2, 0.3, 0, 0, 0.2, math.pi / 2 - 0.01, 0.02])]
@@ -234,8 +275,9 @@ def test_control_step_is_the_printed_law(model, K_N):
         qdot = rng.normal(size=5) * [3, 3, 0.5, 0.5, 0.5]
         state = np.concatenate([zeta, reduced_velocity_matrix(zeta) @ qdot])
         x_d, xdot_d, xddot_d = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
-        tau = controller.control_step(state, x_d, xdot_d, xddot_d).copy()
-        out = controller.last_outputs()
+        out = control_step(controller, context, state, x_d, xdot_d, xddot_d,
+                           grad_w2(model, zeta))
+        tau = out["actuation"]
         tau_ref, qdot_dls_ref, lam_sq = printed_law(model, state, x_d, xdot_d, xddot_d,
                                                     0.1, 0.05, 0.07, K_N)
         np.testing.assert_allclose(tau, tau_ref, rtol=1e-9, atol=1e-8)
@@ -249,11 +291,12 @@ def test_ports_and_refusals():
     controller = DlsGpmController(MobileManipulatorModel())
     sizes = {controller.get_input_port(i).get_name(): controller.get_input_port(i).size()
              for i in range(controller.num_input_ports())}
-    assert sizes == {"plant_state": 16, "x_d": 3, "xdot_d": 3, "xddot_d": 3}
+    assert sizes == {"plant_state": 16, "x_d": 3, "xdot_d": 3, "xddot_d": 3,
+                     "objective_gradient": 5}
     outputs = {controller.get_output_port(i).get_name(): controller.get_output_port(i).size()
                for i in range(controller.num_output_ports())}
     assert outputs == {"actuation": 5, "qdot_dls": 5, "damping_factor": 1, "sigma_min": 1,
-                       "task_error": 3, "task_velocity_error": 3, "tip_over_gradient": 5,
+                       "task_error": 3, "task_velocity_error": 3,
                        "null_space_velocity_error": 5}
     model = MobileManipulatorModel()
     for kwargs, name in ((dict(K_P=[25, 25]), "K_P"), (dict(K_D=-1.0), "K_D"),
@@ -268,11 +311,40 @@ def test_ports_and_refusals():
         DlsGpmController("robot")
 
 
+def test_the_scenario_diagram_feeds_the_named_objectives_gradient_at_the_same_state(model):
+    """In the mm_dls_gpm diagram the controller's objective_gradient is the
+    tip-over objective's ∂w2/∂q at the state the controller reads;
+    dls.objective picks another of the scenario's objectives, and a name not
+    among them is refused in one line."""
+    scenario = load_scenario("mm_dls_gpm", {k: v.schema for k, v in KINDS.items()})[1]
+    zeta = np.array([0.2, -0.1, 0.4, 0.5, -0.3, 0.6, 0.4, -0.7])
+    gradients = {}
+    for name in ("tip_over", "manipulability"):
+        scenario.dls.objective = name
+        built = BuildMobileControlDiagram(scenario)
+        context = built.diagram.CreateDefaultContext()
+        built.plant.SetPositions(built.plant.GetMyMutableContextFromRoot(context), zeta)
+        controller = built.diagram.GetSubsystemByName("dls_gpm")
+        c = controller.GetMyContextFromRoot(context)
+        np.testing.assert_array_equal(controller.GetInputPort("plant_state").Eval(c)[:8], zeta)
+        gradients[name] = controller.GetInputPort("objective_gradient").Eval(c)
+    np.testing.assert_array_equal(
+        gradients["tip_over"],
+        QuasiStaticSupport(model, ClosedFormCentreOfMass()).tip_over_gradient_of_forces(zeta))
+    assert np.abs(gradients["manipulability"] - gradients["tip_over"]).max() > 1.0
+    scenario.dls.objective = "joint_limits"
+    with pytest.raises(ScenarioError) as error:
+        BuildMobileControlDiagram(scenario)
+    assert str(error.value) == ("field 'dls.objective': 'joint_limits' is not one of the "
+                                "objectives (manipulability, tip_over)")
+
+
 # --- Closed loop on the plant ----------------------------------------------------------
 
 def build_closed_loop(trajectory, control_period=0.001, support=False, log_period=0.01,
                       **gains):
-    """Plant + WheelConstraints (+ SupportForces) + trajectory + controller."""
+    """Plant + WheelConstraints + SupportForces + trajectory + the tip-over
+    objective (as the scenarios build it) + controller; support logs N."""
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
     AddMobileManipulator(plant)
@@ -291,6 +363,16 @@ def build_closed_loop(trajectory, control_period=0.001, support=False, log_perio
     builder.Connect(actuation, wheels.GetInputPort("actuation"))
     builder.Connect(wheels.GetOutputPort("constraint_force"),
                     plant.get_applied_generalized_force_input_port())
+    forces = builder.AddSystem(SupportForces())
+    builder.Connect(wheels.GetOutputPort("ground_wrench"), forces.GetInputPort("ground_wrench"))
+    model = MobileManipulatorModel()
+    objectives = builder.AddSystem(SecondaryObjectives(build_objectives(
+        ["tip_over"], objective_model(model, ClosedFormKinematics(), "dls_gpm")), 8))
+    builder.Connect(state, objectives.GetInputPort("plant_state"))
+    builder.Connect(forces.GetOutputPort("support_forces"),
+                    objectives.GetInputPort("support_forces"))
+    builder.Connect(objectives.GetOutputPort("tip_over_gradient"),
+                    controller.GetInputPort("objective_gradient"))
     logs = {name: LogVectorOutput(controller.GetOutputPort(name), builder, log_period)
             for name in ("actuation", "qdot_dls", "task_error", "task_velocity_error",
                          "damping_factor", "sigma_min", "null_space_velocity_error")}
@@ -298,8 +380,6 @@ def build_closed_loop(trajectory, control_period=0.001, support=False, log_perio
     logs["residual"] = LogVectorOutput(wheels.GetOutputPort("constraint_residual"), builder,
                                        log_period)
     if support:
-        forces = builder.AddSystem(SupportForces())
-        builder.Connect(wheels.GetOutputPort("ground_wrench"), forces.GetInputPort("ground_wrench"))
         logs["support_forces"] = LogVectorOutput(forces.GetOutputPort("support_forces"),
                                                  builder, log_period)
     diagram = builder.Build()
@@ -348,7 +428,7 @@ def test_closed_loop_error_dynamics_at_the_samples(model, K_N, alpha):
         qdot_dls = dls_gpm_velocity(J, v_d, grad_w2(model, zeta), alpha, 0.0)
         M_bar = model.reduced_dynamics(zeta, qdot)[0]
         predicted = J @ np.linalg.solve(
-            M_bar, reduced_velocity_product(model, zeta, qdot, qdot_dls - qdot))
+            M_bar, model.reduced_velocity_product(zeta, qdot, qdot_dls - qdot))
         mismatch = max(mismatch, np.linalg.norm(rho - predicted))
         rho_max = max(rho_max, np.linalg.norm(rho))
         scale = max(scale, np.linalg.norm(K_P * e) + np.linalg.norm(K_D * edot))

@@ -8,8 +8,7 @@ import pytest
 from hypothesis import assume, given, settings, strategies as st
 
 from systems.fuzzy_self_motion_planner import (DISTRIBUTIONS, FuzzySelfMotionPlanner,
-                                               plan_self_motion, rule_activations,
-                                               singularity_margin, tip_over_margin)
+                                               plan_self_motion, rule_activations)
 
 rng = np.random.default_rng(3)
 N_JOINTS = 5
@@ -127,16 +126,6 @@ def test_joint_beyond_limit_gets_no_self_motion_in_that_direction():
     np.testing.assert_array_equal(k, 0.0)
     _, qdot_s, _ = plan_self_motion(np.zeros(1), -G, qdot, LOWER, UPPER, np.ones(1))
     assert np.all(qdot_s < 0)
-
-
-def test_safety_margins():
-    assert singularity_margin(0.02, 0.05) == pytest.approx(0.4)
-    assert singularity_margin(0.2, 0.05) == 1.0
-    assert singularity_margin(0.0, 0.05) == 0.0
-    assert tip_over_margin([100.0, 100.0, 100.0]) == 1.0
-    assert tip_over_margin([150.0, 120.0, 30.0]) == pytest.approx(30.0 / 100.0)
-    assert tip_over_margin([160.0, 150.0, -10.0]) == 0.0  # a wheel lifts off
-    assert tip_over_margin([0.0, 0.0, 0.0]) == 0.0
 
 
 def test_system_ports_and_outputs():

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from diagrams.run import run_scenario
-from systems.mobile_manipulator import ClosedFormKinematics
+from systems.closed_form_kinematics import ClosedFormKinematics
 
 
 @pytest.fixture(scope="module")

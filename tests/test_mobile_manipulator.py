@@ -14,11 +14,12 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, MobileManipulatorModel,
+from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH,
                                         MobileManipulatorParameters, RobotDataError,
-                                        AddMobileManipulator, MakeMobileManipulatorPlant,
-                                        constraint_bias, constraint_matrix, kinematic_matrix,
-                                        reduced_velocity_matrix)
+                                        AddMobileManipulator, MakeMobileManipulatorPlant)
+from systems.mobile_manipulator_model import MobileManipulatorModel
+from systems.nonholonomic_kinematics import (constraint_bias, constraint_matrix,
+                                             kinematic_matrix, reduced_velocity_matrix)
 from systems.wheel_constraints import WheelConstraints
 
 R, B = 0.10, 0.25  # spec: wheel radius, half track
@@ -331,7 +332,7 @@ def test_robot_data_must_agree_with_the_urdf():
 
 
 def test_closed_form_kinematics_matches_the_plant():
-    from systems.mobile_manipulator import ClosedFormKinematics, MobileManipulatorModel
+    from systems.closed_form_kinematics import ClosedFormKinematics
     model, closed_form = MobileManipulatorModel(), ClosedFormKinematics()
     rng = np.random.default_rng(42)
     for _ in range(10):
@@ -343,7 +344,7 @@ def test_closed_form_kinematics_matches_the_plant():
 
 def test_closed_form_jacobian_derivatives_match_the_plant():
     # dJ[k] = ∂J/∂q_k along ζ̇ = S̄ e_k, against central differences of the plant's J.
-    from systems.mobile_manipulator import ClosedFormKinematics, MobileManipulatorModel
+    from systems.closed_form_kinematics import ClosedFormKinematics
     model, closed_form = MobileManipulatorModel(), ClosedFormKinematics()
     zeta = np.array([0.3, -0.2, 0.7, 1.0, -2.0, 0.4, 0.3, -0.5])
     S = model.reduced_velocity_matrix(zeta)
@@ -356,7 +357,7 @@ def test_closed_form_jacobian_derivatives_match_the_plant():
 
 
 def test_closed_form_centre_of_mass_matches_the_plant():
-    from systems.mobile_manipulator import ClosedFormCentreOfMass, MobileManipulatorModel
+    from systems.closed_form_kinematics import ClosedFormCentreOfMass
     model, closed_form = MobileManipulatorModel(), ClosedFormCentreOfMass()
     assert closed_form.mass == pytest.approx(model.plant.CalcTotalMass(model.context))
     rng = np.random.default_rng(7)

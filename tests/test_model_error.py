@@ -17,7 +17,8 @@ from pydrake.systems.primitives import ConstantVectorSource
 from systems import planar_arm
 from systems.mobile_manipulator import (ARM_LINK_NAMES, END_EFFECTOR_FRAME, REFERENCE_ROBOT,
                                         URDF_PATH, AddMobileManipulator,
-                                        MakeMobileManipulatorPlant, MobileManipulatorModel)
+                                        MakeMobileManipulatorPlant)
+from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.model_error import InvalidModelError, ModelError, urdf_with_model_error
 from systems.planar_arm import PAPER_ARM, AddPlanarArm
 from systems.rigid_body_tree import TreeModel

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from systems.fuzzy_self_motion_planner import singularity_margin, tip_over_margin
 from systems.planar_arm import PlanarTaskKinematics
-from systems.secondary_objectives import (OBJECTIVES, JointLimits, Manipulability,
-                                          ObjectiveModel, ObjectiveSpec, ObstacleDistance,
-                                          SecondaryObjectives, build_objectives,
-                                          joint_limit_objective, manipulability,
-                                          manipulability_gradient)
+from systems.secondary_objectives import (OBJECTIVES, JointLimits, Manipulability, Objective,
+                                          ObjectiveModel, ObjectiveSet, ObjectiveSpec,
+                                          ObstacleDistance, SecondaryObjectives,
+                                          build_objectives, joint_limit_objective,
+                                          manipulability, manipulability_gradient,
+                                          singularity_margin, tip_over_margin)
 
 rng = np.random.default_rng(5)
 LENGTHS = np.array([0.5, 0.4, 0.35, 0.3, 0.2])
@@ -82,6 +82,16 @@ def mobile_points(zeta):
 def mobile_kinematics(zeta):
     points, J = mobile_points(zeta)
     return points[2], J[2]
+
+
+def test_safety_margins():
+    assert singularity_margin(0.02, 0.05) == pytest.approx(0.4)
+    assert singularity_margin(0.2, 0.05) == 1.0
+    assert singularity_margin(0.0, 0.05) == 0.0
+    assert tip_over_margin([100.0, 100.0, 100.0]) == 1.0
+    assert tip_over_margin([150.0, 120.0, 30.0]) == pytest.approx(30.0 / 100.0)
+    assert tip_over_margin([160.0, 150.0, -10.0]) == 0.0  # a wheel lifts off
+    assert tip_over_margin([0.0, 0.0, 0.0]) == 0.0
 
 
 def test_manipulability_is_product_of_singular_values():
@@ -231,6 +241,43 @@ def test_system_outputs():
     np.testing.assert_allclose(system.GetOutputPort("objective_gradients").Eval(context),
                                G.ravel())
     np.testing.assert_allclose(system.GetOutputPort("safety_margins").Eval(context), u)
+    # One objective's gradient alone, as it computes it (no round-off zeroing).
+    np.testing.assert_array_equal(system.GetOutputPort("tip_over_gradient").Eval(context),
+                                  -np.ones(5))
+    gradient = system.GetOutputPort("manipulability_gradient").Eval(context)
+    np.testing.assert_array_equal(gradient, objectives.objectives[0](q)[1])
+    np.testing.assert_allclose(gradient, G[0], rtol=1e-12, atol=1e-9)
+    with pytest.raises(ValueError, match=r"^SecondaryObjectives: the objectives' names must be "
+                                         r"distinct, got \['tip_over', 'tip_over'\]$"):
+        SecondaryObjectives(build_objectives(["tip_over", "tip_over"], model), num_positions=5)
+
+
+def test_the_protocol_derives_the_pair_or_the_parts():
+    """An objective writes value and gradient, or __call__; the other comes
+    from the base class; one that writes neither is refused."""
+    class Parts(Objective):
+        name = "parts"
+
+        def value(self, zeta, support_forces=None):
+            return float(zeta @ zeta)
+
+        def gradient(self, zeta, support_forces=None):
+            return 2.0 * zeta
+
+    class Pair(Objective):
+        name = "pair"
+
+        def __call__(self, zeta, support_forces=None):
+            return float(zeta @ zeta), 2.0 * zeta
+
+    q = rng.uniform(-1, 1, 5)
+    for objective in (Parts(), Pair()):
+        w, g = objective(q)
+        assert w == objective.value(q) == pytest.approx(np.sum(q ** 2))
+        np.testing.assert_array_equal(g, objective.gradient(q))
+        np.testing.assert_array_equal(g, 2.0 * q)
+    with pytest.raises(NotImplementedError, match="objective 'none' writes neither"):
+        type("Nothing", (Objective,), {"name": "none"})()(q)
 
 
 def test_round_off_gradients_are_zeroed():
@@ -244,7 +291,6 @@ def test_round_off_gradients_are_zeroed():
 
         def margin(self, zeta, w, support_forces=None):
             return 1.0
-    from systems.secondary_objectives import ObjectiveSet
     _, G, _ = ObjectiveSet([Noisy()], 5).evaluate(np.zeros(5))
     np.testing.assert_array_equal(G[0], [0.0, 0.0, 2.0, 0.0, -7.0])
 

@@ -9,7 +9,8 @@ import pytest
 from diagrams.run import KINDS, run_scenario
 from diagrams.scenario_io import ScenarioError, load_scenario
 from diagrams.simulate import exit_code
-from systems.mobile_manipulator import ClosedFormKinematics, MobileManipulatorModel
+from systems.closed_form_kinematics import ClosedFormKinematics
+from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.planar_arm import PAPER_ARM, PlanarTaskKinematics
 
 from conftest import variant

@@ -14,8 +14,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from diagrams.monitors import MakeLiftOffCheck
-from systems.mobile_manipulator import (REFERENCE_ROBOT, AddMobileManipulator,
-                                        MobileManipulatorModel, RobotDataError, kinematic_matrix)
+from systems.mobile_manipulator import REFERENCE_ROBOT, AddMobileManipulator, RobotDataError
+from systems.mobile_manipulator_model import MobileManipulatorModel
+from systems.nonholonomic_kinematics import kinematic_matrix
 from systems.support_forces import (SupportForces, quasi_static_support_force_gradient_of,
                                     quasi_static_support_forces, quasi_static_support_forces_of,
                                     support_matrix, tip_over_objective, tip_over_objective_gradient)
@@ -219,7 +220,7 @@ def test_a_degenerate_support_polygon_is_refused():
 def test_compiled_tip_over_gradient_is_the_quasi_static_one():
     # The fused kernel against the plain chain N_qs, ∂N_qs → ∂w2/∂q, and both
     # against a central difference of the quasi-static w2 along ζ̇ = S̄ e_j.
-    from systems.mobile_manipulator import ClosedFormCentreOfMass, MobileManipulatorModel
+    from systems.closed_form_kinematics import ClosedFormCentreOfMass
     from systems.support_forces import QuasiStaticSupport, tip_over_objective, tip_over_objective_gradient
     model = MobileManipulatorModel()
     support = QuasiStaticSupport(model, ClosedFormCentreOfMass())

@@ -8,8 +8,9 @@ import pytest
 from pydrake.multibody.tree import MultibodyForces
 
 from systems import planar_arm
-from systems.mobile_manipulator import (MobileManipulatorModel, reduced_velocity_bias,
-                                        reduced_velocity_matrix)
+from systems.mobile_manipulator_model import MobileManipulatorModel
+from systems.nonholonomic_kinematics import (reduced_velocity_matrix,
+                                             reduced_velocity_matrix_rate_times)
 from systems.rigid_body_tree import (NUM_LINK_PARAMETERS, TreeModel, base_parameters,
                                      tree_regressor)
 from tests.test_rigid_body_tree import mixed_chain, mobile_plant, planar_arm_plant
@@ -143,7 +144,7 @@ def test_projected_regressor_is_the_reduced_dynamics():
         qdot, qddot = rng.normal(size=(2, 5)) * 2.0
         S = reduced_velocity_matrix(zeta, r, b)
         Sd_qdot = np.empty(8)
-        reduced_velocity_bias(zeta[2], qdot, r, b, Sd_qdot)
+        reduced_velocity_matrix_rate_times(zeta[2], qdot, qdot, r, b, Sd_qdot)
         reduced = S.T @ tree_regressor(model, zeta, S @ qdot, S @ qdot, S @ qddot + Sd_qdot) @ theta
         M_bar, V_bar_qdot, G_bar = robot.reduced_dynamics(zeta, qdot)
         expected = M_bar @ qddot + V_bar_qdot + G_bar

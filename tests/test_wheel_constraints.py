@@ -13,8 +13,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
-from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, AddMobileManipulator,
-                                        constraint_matrix, joint_damping, kinematic_matrix)
+from systems.mobile_manipulator import REFERENCE_ROBOT, URDF_PATH, AddMobileManipulator
+from systems.nonholonomic_kinematics import constraint_matrix, kinematic_matrix
+from systems.rigid_body_tree import joint_damping
 from systems.wheel_constraints import WheelConstraints
 
 R, B = 0.10, 0.25

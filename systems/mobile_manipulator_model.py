@@ -1,0 +1,237 @@
+"""The mobile manipulator's model: one object that evaluates the robot at a
+state (ζ, q̇) from its MultibodyPlant (coordinates in systems.mobile_manipulator,
+the reduction in systems.nonholonomic_kinematics):
+
+- the task: x = p_WE (3), J = J_ζ S̄ (3×5) with ẋ = J q̇, and J̇ q̇ (3) with
+  ẍ = J q̈ + J̇ q̇, J̇ q̇ = J̇_ζ ζ̇ + J_ζ Ṡ̄ q̇ (J_ζ the plant's translational
+  Jacobian of frame E with respect to ζ̇);
+- the dynamics: M, τ_g, and M̄, V̄ q̇, Ḡ; V̄(ζ, q̇) w for any w;
+- S̄(ζ), and the centre of mass in the platform frame P.
+"""
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
+                                        PLATFORM_BODY, REFERENCE_ROBOT, MakeMobileManipulatorPlant,
+                                        RobotDataError)
+from systems.nonholonomic_kinematics import (fill_reduced_velocity_matrix, reduce_dynamics,
+                                             reduced_velocity_matrix,
+                                             reduced_velocity_matrix_rate_times,
+                                             reduced_velocity_product_into)
+from systems.rigid_body_tree import joint_damping
+
+
+class MobileManipulatorModel:
+    """The robot's plant with its own context, evaluated at a state.
+
+    Args:
+        params: the robot's data (validated).
+        plant: a finalized plant of the robot alone (default: a new one from
+            params.urdf_path). Its context is private to this object.
+
+    Two ways in:
+
+    - `set_state(ζ, q̇)`, then the `calc_*` methods: all at that state, the
+      plant's position kinematics computed once for all of them (a control
+      step's hot path);
+    - the methods that take ζ (and q̇): each sets the state, then evaluates.
+
+    The context holds the state last set: ζ and ζ̇ = S̄ q̇. The one exception
+    is `calc_reduced_velocity_product`, which evaluates the plant's bias at
+    the velocities v ± S̄w; the methods that read velocities afterwards put
+    ζ̇ = S̄ q̇ back first, so every method answers at the state that was set.
+    Not thread-safe.
+    """
+
+    def __init__(self, params=REFERENCE_ROBOT, plant=None):
+        params.validate()
+        self.params = params
+        self.plant = plant if plant is not None else MakeMobileManipulatorPlant(params)
+        if (self.plant.num_positions(), self.plant.num_velocities()) != (NUM_POSITIONS,) * 2:
+            raise RobotDataError("urdf_path", f"gives a plant with {self.plant.num_positions()} "
+                                 f"positions, expected ζ ∈ R^{NUM_POSITIONS}")
+        self.context = self.plant.CreateDefaultContext()
+        self._E = self.plant.GetFrameByName(END_EFFECTOR_FRAME)
+        self._W = self.plant.world_frame()
+        self._P = self.plant.GetBodyByName(PLATFORM_BODY).body_frame()
+        self._damping = joint_damping(self.plant)
+        self._r = float(params.wheel_radius)
+        self._b = float(params.half_track)
+        self._zero3 = np.zeros(3)
+        # The state last set: [ζ; ζ̇] (v = ζ̇ = S̄ q̇ is a view), φ, q̇ and S̄.
+        self._x = np.zeros(2 * NUM_POSITIONS)
+        self._v = self._x[NUM_POSITIONS:]
+        self._phi = 0.0
+        self._qdot = np.zeros(NUM_REDUCED)
+        self._S_bar = np.empty((NUM_POSITIONS, NUM_REDUCED))
+        self._velocities_set = True  # False while the context holds v ± S̄w
+        self._J_zeta = None  # J_ζ and M at the state, once computed
+        self._M = None
+        # Scratch.
+        self._Sdot_w = np.empty(NUM_POSITIONS)
+        self._V_bar_w = np.empty(NUM_REDUCED)
+
+    # -- state --------------------------------------------------------------------------
+
+    def set_state(self, zeta, qdot=None):
+        """Sets ζ (8) and ζ̇ = S̄(ζ) q̇ (q̇ (5) or 0) in the private context."""
+        x = self._x
+        x[:NUM_POSITIONS] = zeta
+        self._phi = float(zeta[PHI])
+        fill_reduced_velocity_matrix(self._phi, self._r, self._b, self._S_bar)
+        if qdot is None:
+            self._qdot[:] = 0.0
+            self._v[:] = 0.0
+        else:
+            self._qdot[:] = qdot
+            self._v[:] = self._S_bar @ self._qdot
+        self.plant.SetPositionsAndVelocities(self.context, x)
+        self._velocities_set = True
+        self._J_zeta = None
+        self._M = None
+
+    def _restore_velocities(self):
+        if not self._velocities_set:
+            self.plant.SetVelocities(self.context, self._v)
+            self._velocities_set = True
+
+    # -- at the state set last ----------------------------------------------------------
+
+    @property
+    def S_bar(self):
+        """S̄(ζ) (8×5) at the state (the model's buffer: read, do not keep)."""
+        return self._S_bar
+
+    def calc_end_effector_position(self):
+        """x = p_WE (3), m."""
+        return self._E.CalcPoseInWorld(self.context).translation()
+
+    def _translational_jacobian(self):
+        if self._J_zeta is None:
+            self._J_zeta = self.plant.CalcJacobianTranslationalVelocity(
+                self.context, JacobianWrtVariable.kV, self._E, self._zero3, self._W, self._W)
+        return self._J_zeta
+
+    def calc_reduced_jacobian(self):
+        """J = J_ζ S̄ (3×5): ẋ = J q̇."""
+        return self._translational_jacobian() @ self._S_bar
+
+    def calc_reduced_jacobian_bias(self):
+        """J̇ q̇ (3), m/s²: ẍ = J q̈ + J̇ q̇, J̇ q̇ = J̇_ζ ζ̇ + J_ζ Ṡ̄ q̇."""
+        self._restore_velocities()
+        J_zeta = self._translational_jacobian()
+        reduced_velocity_matrix_rate_times(self._phi, self._qdot, self._qdot, self._r, self._b,
+                                           self._Sdot_w)
+        return (self.plant.CalcBiasTranslationalAcceleration(
+            self.context, JacobianWrtVariable.kV, self._E, self._zero3, self._W, self._W)[:, 0]
+            + J_zeta @ self._Sdot_w)
+
+    def calc_mass_matrix(self):
+        """M(ζ) (8×8) of the plant (computed once per state: read, do not modify)."""
+        if self._M is None:
+            self._M = self.plant.CalcMassMatrix(self.context)
+        return self._M
+
+    def calc_gravity_generalized_forces(self):
+        """τ_g(ζ) (8) of the plant (Ḡ = −S̄ᵀ τ_g)."""
+        return self.plant.CalcGravityGeneralizedForces(self.context)
+
+    def calc_reduced_dynamics(self):
+        """(M̄ (5×5), V̄ q̇ (5), Ḡ (5)): M̄ q̈ + V̄ q̇ + Ḡ = τ."""
+        self._restore_velocities()
+        plant, ctx = self.plant, self.context
+        M = self.calc_mass_matrix()
+        bias = plant.CalcBiasTerm(ctx)
+        gravity = plant.CalcGravityGeneralizedForces(ctx)
+        reduced_velocity_matrix_rate_times(self._phi, self._qdot, self._qdot, self._r, self._b,
+                                           self._Sdot_w)
+        M_bar = np.empty((NUM_REDUCED, NUM_REDUCED))
+        V_bar_qdot = np.empty(NUM_REDUCED)
+        G_bar = np.empty(NUM_REDUCED)
+        reduce_dynamics(M, bias, gravity, self._damping, self._S_bar, self._Sdot_w,
+                        np.ascontiguousarray(self._v), M_bar, V_bar_qdot, G_bar)
+        return M_bar, V_bar_qdot, G_bar
+
+    def calc_reduced_velocity_product(self, w):
+        """V̄(ζ, q̇) w (5; the model's buffer: read, do not keep), the Christoffel
+        form by polarisation of the plant's bias at v ± S̄w
+        (systems.nonholonomic_kinematics)."""
+        plant, ctx = self.plant, self.context
+        M = self.calc_mass_matrix()
+        u = self._S_bar @ w
+        self._velocities_set = False
+        plant.SetVelocities(ctx, self._v + u)
+        b_plus = plant.CalcBiasTerm(ctx)
+        plant.SetVelocities(ctx, self._v - u)
+        b_minus = plant.CalcBiasTerm(ctx)
+        reduced_velocity_matrix_rate_times(self._phi, self._qdot, w, self._r, self._b,
+                                           self._Sdot_w)
+        reduced_velocity_product_into(M, self._S_bar, self._Sdot_w, b_plus, b_minus,
+                                      self._damping, u, self._V_bar_w)
+        return self._V_bar_w
+
+    def calc_centre_of_mass_in_platform(self):
+        """The whole robot's centre of mass p_PoCm in P (3), m."""
+        p_WCm = self.plant.CalcCenterOfMassPositionInWorld(self.context)
+        return self._P.CalcPoseInWorld(self.context).inverse() @ p_WCm
+
+    def calc_centre_of_mass_jacobian_in_platform(self):
+        """∂p_PoCm/∂q (3×5), expressed in P (the wheel columns are zero: the
+        wheels are symmetric discs)."""
+        J = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
+            self.context, JacobianWrtVariable.kV, self._P, self._P)
+        # Velocity of Cm measured in P: the platform's own motion (the first
+        # three columns) does not move Cm in P; the joints' columns do.
+        return np.ascontiguousarray(J[:, 3:])
+
+    # -- at a given ζ (and q̇): set the state, then evaluate --------------------------
+
+    def reduced_velocity_matrix(self, zeta):
+        """S̄(ζ) (8×5), a new array (the context is not touched)."""
+        return reduced_velocity_matrix(zeta, self._r, self._b)
+
+    def zeta_dot(self, zeta, qdot):
+        """ζ̇ = S̄(ζ) q̇ (8)."""
+        return self.reduced_velocity_matrix(zeta) @ qdot
+
+    def end_effector_position(self, zeta):
+        """x = p_WE (3), m."""
+        self.set_state(zeta)
+        return self.calc_end_effector_position()
+
+    def reduced_jacobian(self, zeta):
+        """J = J_ζ S̄ (3×5): ẋ = J q̇."""
+        self.set_state(zeta)
+        return self.calc_reduced_jacobian()
+
+    def reduced_jacobian_bias(self, zeta, qdot):
+        """J̇ q̇ (3), m/s²."""
+        self.set_state(zeta, qdot)
+        return self.calc_reduced_jacobian_bias()
+
+    def reduced_dynamics(self, zeta, qdot):
+        """(M̄ (5×5), V̄ q̇ (5), Ḡ (5)) at ζ and q̇: M̄ q̈ + V̄ q̇ + Ḡ = τ."""
+        self.set_state(zeta, qdot)
+        return self.calc_reduced_dynamics()
+
+    def reduced_velocity_product(self, zeta, qdot, w):
+        """V̄(ζ, q̇) w (5), a new array."""
+        self.set_state(zeta, qdot)
+        return self.calc_reduced_velocity_product(np.asarray(w, dtype=float)).copy()
+
+    def centre_of_mass_in_platform(self, zeta):
+        """The whole robot's centre of mass p_PoCm in P (3), m."""
+        self.set_state(zeta)
+        return self.calc_centre_of_mass_in_platform()
+
+    def centre_of_mass_jacobian_in_platform(self, zeta):
+        """∂p_PoCm/∂q (3×5), expressed in P."""
+        self.set_state(zeta)
+        return self.calc_centre_of_mass_jacobian_in_platform()
+
+    def centre_of_mass_and_jacobian_in_platform(self, zeta):
+        """(p_PoCm (3), ∂p_PoCm/∂q (3×5)) with one setting of the state."""
+        self.set_state(zeta)
+        return (self.calc_centre_of_mass_in_platform(),
+                self.calc_centre_of_mass_jacobian_in_platform())
