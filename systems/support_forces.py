@@ -61,7 +61,10 @@ def quasi_static_support_force_gradient(com_jacobian, mass, gravity, C_inv):
     """∂N_qs/∂q (3×k) from ∂p_PoCm/∂q (3×k, in P)."""
     mg = mass * gravity
     J = np.asarray(com_jacobian)
-    return C_inv @ np.vstack([np.zeros(J.shape[1]), mg * J[1], -mg * J[0]])
+    rows = np.zeros((3, J.shape[1]))  # [0; m g ∂y_c; −m g ∂x_c]
+    np.multiply(mg, J[1], out=rows[1])
+    np.multiply(-mg, J[0], out=rows[2])
+    return C_inv @ rows
 
 
 def tip_over_objective(N):
@@ -74,7 +77,8 @@ def tip_over_objective(N):
 def tip_over_objective_gradient(N, dN):
     """∂w2/∂q = −(2/3) Σ_i (N_i − N̄) ∂N_i/∂q, for dN = ∂N/∂q (3×k)
     (the ∂N̄ terms cancel because Σ (N_i − N̄) = 0)."""
-    d = np.asarray(N) - np.mean(N)
+    N = np.asarray(N, dtype=float)
+    d = N - N.sum() / len(N)
     return -(2.0 / 3.0) * (d @ np.asarray(dN))
 
 
