@@ -11,11 +11,12 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from conftest import mobile_plant
+from diagrams.mobile import ConnectActuation
 from diagrams.mobile_control import BuildMobileControlDiagram, objective_model
 from diagrams.run import KINDS
 from diagrams.scenario_io import ScenarioError, load_scenario
@@ -23,15 +24,13 @@ from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKin
 from systems.dls_gpm_controller import (DlsGpmController, damping_factor, damping_schedule,
                                         dls_gpm_velocity, dls_pseudo_inverse)
 from systems.end_effector_trajectory import PAPER_START, EndEffectorTrajectory, end_effector_path
-from systems.mobile_manipulator import REFERENCE_ROBOT, AddMobileManipulator
+from systems.mobile_manipulator import REFERENCE_ROBOT
 from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.nonholonomic_kinematics import (reduced_velocity_matrix,
                                              reduced_velocity_matrix_rate_times)
 from systems.secondary_objectives import SecondaryObjectives, build_objectives
-from systems.support_forces import (QuasiStaticSupport, SupportForces,
-                                    quasi_static_support_force_gradient_of,
+from systems.support_forces import (QuasiStaticSupport, quasi_static_support_force_gradient_of,
                                     quasi_static_support_forces_of, tip_over_objective_gradient)
-from systems.wheel_constraints import WheelConstraints
 
 R, B = REFERENCE_ROBOT.wheel_radius, REFERENCE_ROBOT.half_track
 K_D, K_P = 10.0, 25.0  # paper gains
@@ -343,28 +342,19 @@ def test_the_scenario_diagram_feeds_the_named_objectives_gradient_at_the_same_st
 
 def build_closed_loop(trajectory, control_period=0.001, support=False, log_period=0.01,
                       **gains):
-    """Plant + WheelConstraints + SupportForces + trajectory + the tip-over
-    objective (as the scenarios build it) + controller; support logs N."""
+    """Plant + WheelConstraints + SupportForces (logged if `support`) +
+    trajectory + the tip-over objective (as the scenarios build it) + controller."""
     builder = DiagramBuilder()
-    plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    AddMobileManipulator(plant)
-    plant.Finalize()
-    wheels = builder.AddSystem(WheelConstraints(plant))
+    plant, wheels, forces = mobile_plant(builder)
     source = builder.AddSystem(trajectory)
     controller = builder.AddSystem(DlsGpmController(
         MobileManipulatorModel(), control_period=control_period, **gains))
     state = plant.get_state_output_port()
     actuation = controller.GetOutputPort("actuation")
     builder.Connect(state, controller.GetInputPort("plant_state"))
-    builder.Connect(state, wheels.GetInputPort("plant_state"))
     for name in ("x_d", "xdot_d", "xddot_d"):
         builder.Connect(source.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(actuation, plant.get_actuation_input_port())
-    builder.Connect(actuation, wheels.GetInputPort("actuation"))
-    builder.Connect(wheels.GetOutputPort("constraint_force"),
-                    plant.get_applied_generalized_force_input_port())
-    forces = builder.AddSystem(SupportForces())
-    builder.Connect(wheels.GetOutputPort("ground_wrench"), forces.GetInputPort("ground_wrench"))
+    ConnectActuation(builder, actuation, plant, wheels)
     model = MobileManipulatorModel()
     objectives = builder.AddSystem(SecondaryObjectives(build_objectives(
         ["tip_over"], objective_model(model, ClosedFormKinematics(), "dls_gpm")), 8))
