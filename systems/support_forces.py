@@ -61,7 +61,10 @@ def quasi_static_support_force_gradient(com_jacobian, mass, gravity, C_inv):
     """∂N_qs/∂q (3×k) from ∂p_PoCm/∂q (3×k, in P)."""
     mg = mass * gravity
     J = np.asarray(com_jacobian)
-    return C_inv @ np.vstack([np.zeros(J.shape[1]), mg * J[1], -mg * J[0]])
+    rows = np.zeros((3, J.shape[1]))  # [0; m g ∂y_c; −m g ∂x_c]
+    np.multiply(mg, J[1], out=rows[1])
+    np.multiply(-mg, J[0], out=rows[2])
+    return C_inv @ rows
 
 
 def tip_over_objective(N):
@@ -74,7 +77,8 @@ def tip_over_objective(N):
 def tip_over_objective_gradient(N, dN):
     """∂w2/∂q = −(2/3) Σ_i (N_i − N̄) ∂N_i/∂q, for dN = ∂N/∂q (3×k)
     (the ∂N̄ terms cancel because Σ (N_i − N̄) = 0)."""
-    d = np.asarray(N) - np.mean(N)
+    N = np.asarray(N, dtype=float)
+    d = N - N.sum() / len(N)
     return -(2.0 / 3.0) * (d @ np.asarray(dN))
 
 
@@ -93,7 +97,7 @@ def support_forces_into(wrench, C_inv, threshold, N, objective, lift_off):
 
 
 class QuasiStaticSupport:
-    """N_qs(ζ) and ∂N_qs/∂q (3×5) for a systems.mobile_manipulator
+    """N_qs(ζ) and ∂N_qs/∂q (3×5) for a systems.mobile_manipulator_model
     MobileManipulatorModel, with the support matrix and the mass computed once.
 
     centre_of_mass: optional ζ → (p_PoCm, ∂p_PoCm/∂q), for example the closed
@@ -112,8 +116,17 @@ class QuasiStaticSupport:
                 quasi_static_support_force_gradient(com_jacobian, self._mass, self._gravity,
                                                     self._C_inv))
 
+    def tip_over_gradient_of_forces(self, zeta):
+        """∂w2/∂q (5) of the quasi-static w2 by `tip_over_objective_gradient`
+        from N_qs and ∂N_qs/∂q (`__call__`): the DLS-GPM baseline's gradient.
+        The same quantity as `tip_over_gradient`, rounded differently (about
+        1e-13 relative); each controller keeps its own so that its results stay
+        as they were."""
+        return tip_over_objective_gradient(*self(zeta))
+
     def tip_over_gradient(self, zeta):
-        """∂w2/∂q (5) of the quasi-static w2, in one compiled step."""
+        """∂w2/∂q (5) of the quasi-static w2, in one compiled step (the EGPM
+        stack's gradient)."""
         com, com_jacobian = self._centre_of_mass(zeta)
         out = np.empty(com_jacobian.shape[1])
         quasi_static_tip_over_gradient(com, com_jacobian, self._mass * self._gravity,

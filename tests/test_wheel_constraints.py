@@ -13,8 +13,9 @@ from pydrake.systems.primitives import Sine
 
 from conftest import constant_actuation, mobile_plant
 from diagrams.mobile import ConnectActuation
-from systems.mobile_manipulator import (REFERENCE_ROBOT, URDF_PATH, constraint_matrix,
-                                        joint_damping, kinematic_matrix)
+from systems.mobile_manipulator import REFERENCE_ROBOT, URDF_PATH
+from systems.nonholonomic_kinematics import constraint_matrix, kinematic_matrix
+from systems.rigid_body_tree import joint_damping
 from systems.wheel_constraints import WheelConstraints
 
 R, B = 0.10, 0.25
