@@ -1,5 +1,6 @@
-"""The examples/ scripts, each run for a short time (EXAMPLES_DURATION), and
-what each promises; the role checks of diagrams.roles."""
+"""The examples/ scripts, each run for a short time (EXAMPLES_DURATION, or
+--duration where the promise needs longer), and what each promises; the role
+checks of diagrams.roles."""
 
 import importlib.util
 from pathlib import Path
@@ -15,6 +16,8 @@ from diagrams.roles import (DLS_GPM_ROLES, MOBILE_ROLES, PLANAR_ROLES, RoleError
                             role_table)
 from diagrams.run import SCHEMAS
 from diagrams.scenario_io import load_scenario
+from systems.fuzzy_self_motion_planner import plan_self_motion
+from systems.mobile_manipulator import MobileManipulatorModel
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 DURATION = "1.0"  # s simulated per run
@@ -53,23 +56,73 @@ def test_custom_controller_tracks(short, tmp_path):
     assert (tmp_path / "planar_custom_controller.png").stat().st_size > 0
 
 
-def test_custom_objective_is_in_the_stack_and_kept(short, tmp_path):
+# The comparison run (no wall objective) reaches the example's threshold at 3.8 s.
+OBJECTIVE_DURATION = "4.5"  # s
+
+
+def test_custom_objective_is_kept_and_without_it_the_platform_goes_closer(tmp_path):
     example = load_example("mobile_custom_objective")
-    arrays, meta, _ = example.main(["--out", str(tmp_path)])
-    assert meta["completed"]
-    names = meta["info"]["objective_names"]
-    assert names == ["manipulability", "wall_distance"]
-    logged = arrays["objectives"][:, 1]
-    # The logged objective is the castor's distance to the wall, recomputed
-    # here from the logged pose: y_C = y_P + a sin φ, a the castor's x in P.
+    arrays, meta, plain = example.main(["--duration", OBJECTIVE_DURATION, "--out", str(tmp_path)])
+    assert meta["completed"] and arrays["t"][-1] == pytest.approx(float(OBJECTIVE_DURATION))
+    assert meta["info"]["objective_names"] == ["manipulability", "wall_distance"]
+    # The platform box's clearance to the wall, recomputed here from the logged
+    # poses and the robot data: y_c = y_P + c_x sin φ + c_y cos φ over its corners.
     _, scenario = load_scenario("mm_egpm_fuzzy_nn_learning", SCHEMAS)
-    a = scenario.robot.parameters().contact_points[2, 0]
-    q = arrays["q"]
-    np.testing.assert_allclose(logged, example.WALL_Y - q[:, 1] - a * np.sin(q[:, 2]),
-                               atol=1e-12)
-    assert logged.min() > example.THRESHOLD
+    params = scenario.robot.parameters()
+    half = 0.5 * np.asarray(params.platform_size[:2])
+    corners = np.asarray(params.platform_com[:2]) + half * np.array(
+        [[1, 1], [-1, 1], [-1, -1], [1, -1]])
+
+    def clearance(q):
+        y = (q[:, 1:2] + np.sin(q[:, 2:3]) * corners[:, 0] + np.cos(q[:, 2:3]) * corners[:, 1])
+        return example.WALL_Y - y.max(axis=1)
+
+    logged, true = arrays["objectives"][:, 1], clearance(arrays["q"])
+    # The logged objective (smooth max over the corners) is a lower bound of
+    # the clearance, within log(4)/β.
+    assert np.all(logged <= true + 1e-12)
+    assert np.all(true - logged <= np.log(4.0) / example.SHARPNESS + 1e-12)
+    # Kept with the objective in the stack; without it the platform goes
+    # through the threshold, at least 0.1 m closer.
+    assert logged.min() >= example.THRESHOLD
+    plain_clearance = clearance(plain["q"])
+    assert plain_clearance.min() < example.THRESHOLD
+    assert plain_clearance.min() < true.min() - 0.1
+    # The self-motion stays in the null space: the end effector tracks as
+    # without it (the same start-up peak, within 1 cm after the first second).
+    errors = [np.linalg.norm(run["task_error"], axis=1) for run in (arrays, plain)]
+    assert errors[0].max() <= 1.05 * errors[1].max()
+    assert errors[0][arrays["t"] > 1.0].max() < 0.01
+    # It is the planner's doing: its q̇_s2 (Eq. 18, gradient reading, with the
+    # example's limits) recomputed from the logged state and margins is the
+    # logged one, and moves the wheels wherever u2 < 1.
     u = arrays["safety_margins"]
     assert np.all((0.0 <= u) & (u <= 1.0))
+    wall = example.WallDistance(MobileManipulatorModel(params).reduced_velocity_matrix,
+                                example.platform_corners(params), example.WALL_Y,
+                                example.D_SAFE, example.SHARPNESS)
+    weights = np.asarray(scenario.planner_weights, dtype=float)
+    scaled = scenario.self_motion_speed_scale * np.asarray(params.speed_limits)
+    ours = example.planner_limits(scenario)
+    logged_s2 = arrays["self_motion_velocities"].reshape(len(u), 2, 5)[:, 1]
+    acting = np.flatnonzero(u[:, 1] < 1.0)
+    assert len(acting) > 100
+    no_headroom = []
+    for k in acting:
+        gradient, qdot = wall(arrays["q"][k])[1], arrays["v"][k, 3:8]
+        gradients = np.vstack([np.zeros(5), gradient])
+        ours_s2 = plan_self_motion(u[k], gradients, qdot, -ours, ours, weights, True)[1][1]
+        np.testing.assert_allclose(ours_s2, logged_s2[k], rtol=0, atol=1e-12)
+        assert np.abs(ours_s2[:2]).max() > 0.0
+        # With the scenario's limits (a tenth of every joint's) q̇_s2 is zero
+        # exactly where a wheel already turns at or beyond its 1 rad/s in the
+        # direction the gradient asks for (no headroom q̇_jM − q̇_j) ...
+        scaled_s2 = plan_self_motion(u[k], gradients, qdot, -scaled, scaled, weights, True)[1][1]
+        beyond = np.any(np.sign(gradient[:2]) * qdot[:2] >= scaled[:2])
+        assert (np.abs(scaled_s2).max() == 0.0) == beyond
+        no_headroom.append(beyond)
+    # ... which is so all along once the platform is under way.
+    assert np.all(np.asarray(no_headroom)[arrays["t"][acting] >= 2.0])
 
 
 def test_redraw_figure_from_a_results_file(short, tmp_path):
