@@ -1,4 +1,5 @@
-"""Planar 4-DOF arm under multi-priority control (seed 001), as a Drake diagram.
+"""Planar arm under multi-priority control (seed 001), as a Drake diagram: the
+paper's 4 links, or any chain of 2 to 8 (the scenario's `arm` block).
 
     TaskTrajectories ──► MultiPriorityResolver ──► MultiPriorityController ──► MultibodyPlant
                               ▲ plant state               ▲ plant state             │
@@ -26,11 +27,61 @@ from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_p
 from systems.multipriority_controller import MultiPriorityController
 from systems.multipriority_resolver import (RESOLVER_METHODS, MultiPriorityResolver,
                                             task_singular_values)
-from systems.planar_arm import (LINK_NAMES, PAPER_ARM, AddPlanarArm, PlanarRegressor, PlanarTaskKinematics,
-                                end_effector_position, lumped_parameters, parameter_names)
+from systems.base_parameter_regressor import BaseParameterRegressor
+from systems.planar_arm import (PAPER_ARM, AddPlanarArm, MakePlanarArmPlant, PlanarArmParameters,
+                                PlanarRegressor, PlanarTaskKinematics, end_effector_position,
+                                lumped_parameters, parameter_names)
 from systems.task_trajectories import TaskReferences, TaskTrajectories
 
 PAPER_GAMMA = [0.1, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.1, 0.2, 0.2, 0.1, 0.2, 0.2, 0.1, 30, 30, 20, 10]
+# The arm's number of links: 2 (the fewest for a position task) to 8 (the most
+# the tests and the benchmark cover).
+NUM_LINKS_RANGE = (2, 8)
+# The controllers' regressors (_MultiPriorityGains.regressor).
+REGRESSORS = ("paper", "tree")
+
+
+def num_parameters(regressor, n):
+    """p, the entries of â for a regressor of an n-link arm: the paper's 5n − 2
+    lumped parameters, or the tree's 4n − 2 base parameters
+    (systems.base_parameter_regressor)."""
+    return 5 * n - 2 if regressor == "paper" else 4 * n - 2
+
+
+@dc.dataclass
+class PlanarArmConfig:
+    """The arm's links, base to tip, SI units: the paper's (Eq. 34,
+    systems.planar_arm.PAPER_ARM) by default. The URDF is generated from
+    them at build time (systems.planar_arm.planar_arm_urdf); centres of mass
+    at l_i / 2 on the link axes."""
+
+    # n, in 2..8 (NUM_LINKS_RANGE); each list below has n entries.
+    num_links: int = PAPER_ARM.num_links
+    # l_i (m, > 0).
+    lengths: list[float] = dc.field(default_factory=lambda: list(PAPER_ARM.lengths))
+    # m_i (kg, > 0).
+    masses: list[float] = dc.field(default_factory=lambda: list(PAPER_ARM.masses))
+    # I_i about the centre of mass (kg m², > 0).
+    inertias: list[float] = dc.field(default_factory=lambda: list(PAPER_ARM.inertias))
+    # Viscous joint friction c_i (N m s, ≥ 0).
+    friction: list[float] = dc.field(default_factory=lambda: list(PAPER_ARM.friction))
+
+    def validate(self):
+        low, high = NUM_LINKS_RANGE
+        if not low <= self.num_links <= high:
+            raise ScenarioError(f"field 'arm.num_links' must be in {low}..{high}, got "
+                                f"{self.num_links}")
+        for name in ("lengths", "masses", "inertias", "friction"):
+            require_length(f"arm.{name}", getattr(self, name), self.num_links)
+        require_positive("arm.lengths", self.lengths)
+        require_positive("arm.masses", self.masses)
+        require_positive("arm.inertias", self.inertias)
+        require_nonnegative("arm.friction", self.friction)
+
+    def parameters(self):
+        """The systems.planar_arm.PlanarArmParameters of these links."""
+        return PlanarArmParameters(tuple(self.lengths), tuple(self.masses),
+                                   tuple(self.inertias), tuple(self.friction))
 
 
 @dc.dataclass
@@ -88,10 +139,17 @@ class _MultiPriorityGains:
     K: list[float] = dc.field(default_factory=lambda: [8.0, 8.0, 8.0, 8.0])
     # k1, main-task position gain (N/m); the paper prints none.
     k1: float = 1.0
+    # The regressor Y of τ = Y â − …: "paper", the closed form of Eq. 36 written
+    # for any n (5n − 2 lumped parameters, systems.planar_arm.PlanarRegressor),
+    # or "tree", the Slotine–Li regressor of the arm's plant in its 4n − 2 base
+    # parameters (systems.base_parameter_regressor). â(0) is
+    # initial_estimate_scale times the arm's values of either.
+    regressor: str = "paper"
 
     def validate(self, field, n):
         """ScenarioError naming `field`.<name> for a bad gain of an n-joint arm."""
         require_positive(f"{field}.initial_estimate_scale", self.initial_estimate_scale)
+        require_choice(f"{field}.regressor", self.regressor, REGRESSORS)
         require_length(f"{field}.K", self.K, n)
         require_positive(f"{field}.K", self.K)
         require_positive(f"{field}.k1", self.k1)
@@ -111,12 +169,14 @@ class Adaptive(_MultiPriorityGains):
 
     # MultiPriorityController's mode (and the system's name, adaptive_controller).
     name: typing.ClassVar[str] = "adaptive"
-    # Γ, diagonal of the adaptation gain (Eq. 37), paper parameter order.
+    # Γ, diagonal of the adaptation gain (Eq. 37), one entry per parameter of
+    # the regressor in its order (num_parameters; the default is the paper's, for
+    # its 4-link arm and regressor).
     Gamma: list[float] = dc.field(default_factory=lambda: list(PAPER_GAMMA))
 
     def validate(self, field, n):
         super().validate(field, n)
-        require_length(f"{field}.Gamma", self.Gamma, 5 * n - 2)
+        require_length(f"{field}.Gamma", self.Gamma, num_parameters(self.regressor, n))
         require_positive(f"{field}.Gamma", self.Gamma)
 
 
@@ -124,12 +184,14 @@ class Adaptive(_MultiPriorityGains):
 class PlanarScenario(Scenario):
     """A planar-arm run: the paper's Sec. V set-up, each field overridable
     (the common fields are diagrams.scenario_base.Scenario's; under
-    model_error the controllers keep the paper's arm as their model, and
-    Theorem 1's "exact" a stays the paper's)."""
+    model_error the controllers keep the `arm` data as their model, and
+    Theorem 1's "exact" a stays theirs)."""
 
     kind: str = "planar"
     # The paper's runs: 8 s.
     duration: float = 8.0
+    # The arm's links (their number n sets the length of q0, v0, K and Γ).
+    arm: PlanarArmConfig = dc.field(default_factory=PlanarArmConfig)
     # Initial joint angles (rad) and speeds (rad/s).
     q0: list[float] = dc.field(default_factory=lambda: [0.8727, 1.7, -1.6, 0.85])
     v0: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
@@ -148,8 +210,9 @@ class PlanarScenario(Scenario):
     singularity_threshold: float = 0.01
 
     def validate(self):
-        n = PAPER_ARM.num_links
-        self.validate_run(len(LINK_NAMES))
+        self.arm.validate()
+        n = self.arm.num_links
+        self.validate_run(n)
         require_length("q0", self.q0, n)
         require_length("v0", self.v0, n)
         if not self.tasks:
@@ -158,7 +221,8 @@ class PlanarScenario(Scenario):
             name = f"tasks[{i}]"
             require_choice(f"{name}.kind", task.kind, PlanarTaskKinematics.KINDS)
             if task.kind != "end_effector_position" and not 1 <= task.index <= n:
-                raise ScenarioError(f"field '{name}.index' must be in 1..{n}, got {task.index}")
+                raise ScenarioError(f"field '{name}.index' must be in 1..{n} (the arm's "
+                                    f"{n} links), got {task.index}")
             require_length(f"{name}.gain", task.gain, task.dim)
             require_positive(f"{name}.gain", task.gain)
             require_nonnegative(f"{name}.damping", task.damping)
@@ -193,7 +257,7 @@ class PlanarScenario(Scenario):
         """Refuses a start the run cannot leave: a desired end-effector path
         outside the workspace, a singular main task at q0, or (recursive
         resolver) an undamped lower task in an algorithmic singularity at q0."""
-        lengths = np.asarray(PAPER_ARM.lengths)
+        lengths = np.asarray(self.arm.lengths, dtype=float)
         reach, inner = lengths.sum(), max(0.0, 2 * lengths.max() - lengths.sum())
         for i, task in enumerate(self.tasks):
             if task.dim == 2:
@@ -226,15 +290,17 @@ class PlanarScenario(Scenario):
 def role_sizes(scenario):
     """The symbols of diagrams.roles.PLANAR_ROLES for this scenario: n joints,
     m main-task rows, k task rows in all, p model parameters."""
-    n = PAPER_ARM.num_links
+    n = scenario.arm.num_links
     dims = [t.dim for t in scenario.tasks]
-    return {"n": n, "m": dims[0], "k": sum(dims), "p": 5 * n - 2}
+    return {"n": n, "m": dims[0], "k": sum(dims),
+            "p": num_parameters(scenario.controller.regressor, n)}
 
 
 def AddPlanarPlant(builder, scenario, with_scene_graph=False):
-    """Adds the paper's 4-DOF arm (with the scenario's model_error) to
-    `builder` as a finalized continuous MultibodyPlant named "planar_4dof":
-    state [q (rad); q̇ (rad/s)], actuation the joint torques (N m).
+    """Adds the scenario's arm (with its model_error) to `builder` as a
+    finalized continuous MultibodyPlant named "planar_<n>dof" ("planar_4dof"
+    for the paper's): state [q (rad); q̇ (rad/s)], actuation the joint
+    torques (N m).
 
     Returns (plant, scene_graph), scene_graph None unless with_scene_graph
     (a SceneGraph is then built too, for visualization)."""
@@ -243,29 +309,47 @@ def AddPlanarPlant(builder, scenario, with_scene_graph=False):
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     else:
         plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
-    plant.set_name("planar_4dof")
-    AddPlanarArm(plant, scenario.model_error.plant_error(len(LINK_NAMES)))
+    n = scenario.arm.num_links
+    plant.set_name(f"planar_{n}dof")
+    AddPlanarArm(plant, scenario.model_error.plant_error(n), scenario.arm.parameters())
     plant.Finalize()
     return plant, scene_graph
 
 
-def MakePlanarController(scenario):
+def ControllerModel(scenario):
+    """(regressor, a, parameter names) of the scenario's controller on its arm's
+    data: the paper's PlanarRegressor and lumped parameters, or the
+    BaseParameterRegressor of the arm's nominal plant and its θ_b (the
+    controller's regressor field)."""
+    arm = scenario.arm.parameters()
+    if scenario.controller.regressor == "paper":
+        return PlanarRegressor(arm.lengths), lumped_parameters(arm), parameter_names(arm.num_links)
+    regressor = BaseParameterRegressor(MakePlanarArmPlant(arm))
+    expected = num_parameters("tree", arm.num_links)
+    if regressor.num_parameters != expected:  # link data so disparate that the QR fails
+        raise ScenarioError(f"field 'arm': the tree regressor of these links has "
+                            f"{regressor.num_parameters} base parameters, not {expected}")
+    return regressor, regressor.parameters(), regressor.parameter_names()
+
+
+def MakePlanarController(scenario, model=None):
     """The scenario's MultiPriorityController: Theorem 1 or 2 (scenario.controller)
     with its gains, sampled every control_period s; ports as
-    diagrams.roles.PLANAR_ROLES["controller"]."""
+    diagrams.roles.PLANAR_ROLES["controller"]. model: ControllerModel(scenario),
+    if already made."""
     dims = [t.dim for t in scenario.tasks]
-    a_true = lumped_parameters(PAPER_ARM)
+    regressor, a_true, _ = model or ControllerModel(scenario)
     c = scenario.controller
     # Theorem 1 does not adapt: its Γ is never read.
     Gamma = c.Gamma if isinstance(c, Adaptive) else np.ones(len(a_true))
     return MultiPriorityController(
-        PlanarRegressor(PAPER_ARM.lengths), a_true, c.initial_estimate_scale * a_true,
+        regressor, a_true, c.initial_estimate_scale * a_true,
         c.K, c.k1, Gamma, dims[0], scenario.control_period, mode=c.name)
 
 
 def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
                        controller=None):
-    """Wires trajectories, resolver, controller and the 4-DOF plant; with a
+    """Wires trajectories, resolver, controller and the arm's plant; with a
     Meshcat, also a SceneGraph and a recording MeshcatVisualizer, and the
     desired end-effector path drawn.
 
@@ -286,10 +370,11 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
     builder = DiagramBuilder()
     plant, scene_graph = AddPlanarPlant(builder, scenario, with_scene_graph=meshcat is not None)
     n = plant.num_velocities()
+    lengths = np.asarray(scenario.arm.lengths, dtype=float)
 
     tasks = scenario.tasks
     dims = [t.dim for t in tasks]
-    kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in tasks], PAPER_ARM.lengths)
+    kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in tasks], lengths)
     references = TaskReferences(dims, [t.reference_offset for t in tasks],
                                 [t.reference_radius for t in tasks],
                                 [t.reference_rate for t in tasks])
@@ -305,15 +390,16 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
             method=scenario.resolver))
     else:
         resolver = builder.AddSystem(resolver)
+    model = ControllerModel(scenario)
     if controller is None:
         controller = builder.AddNamedSystem(f"{scenario.controller.name}_controller",
-                                            MakePlanarController(scenario))
+                                            MakePlanarController(scenario, model))
         logged_outputs = ["lyapunov"] + (["a_hat"] if isinstance(scenario.controller, Adaptive)
                                          else [])
     else:
         controller = builder.AddSystem(controller)
         logged_outputs = list(present_outputs(PLANAR_ROLES["controller"], controller))
-    a_true = lumped_parameters(PAPER_ARM)
+    _, a_true, names = model
 
     state = plant.get_state_output_port()
     for name in ("x_d", "xdot_d", "xddot_d"):
@@ -353,7 +439,6 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
             path = np.array([references(t)[0][:2] for t in samples])
             draw_path(meshcat, "desired", np.column_stack([path, np.zeros(len(path))]),
                       DESIRED_COLOR)
-        lengths = np.asarray(PAPER_ARM.lengths)
         trail = builder.AddNamedSystem("end_effector_trail", PathTrail(
             meshcat, "actual", lambda x: np.append(end_effector_position(x[:n], lengths), 0.0),
             2 * n))
@@ -362,12 +447,12 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
     diagram.set_name("planar_multipriority")
     info = {
         "a_true": a_true,
-        "parameter_names": parameter_names(n),
-        "link_lengths": list(PAPER_ARM.lengths),
+        "parameter_names": names,
+        "link_lengths": list(scenario.arm.lengths),
     }
     checks = []
     if tasks[0].dim == 2 and scenario.singularity_threshold > 0.0:  # angle tasks: constant J
-        main = PlanarTaskKinematics([(tasks[0].kind, tasks[0].index)], PAPER_ARM.lengths)
+        main = PlanarTaskKinematics([(tasks[0].kind, tasks[0].index)], lengths)
         checks.append(MakeSingularityCheck(plant, lambda q: main(q[np.newaxis])[1][0],
                                            scenario.singularity_threshold,
                                            f"tasks[0], {tasks[0].label}", scenario.log_period))

@@ -43,7 +43,7 @@ def plot_planar(arrays, meta, out_dir, stem):
     """The figures of seed 001 for one planar run; returns their paths.
 
     Main-task error components, sub-task errors, joint torques, the Lyapunov
-    function, (adaptive runs) the 18 estimates against the true values, and the
+    function, (adaptive runs) the estimates â against the true values, and the
     arm drawn in the plane with the desired and actual end-effector paths.
     """
     t, e = arrays["t"], arrays["task_error"]
@@ -82,8 +82,11 @@ def plot_planar(arrays, meta, out_dir, stem):
     if "a_hat" in arrays:
         a_hat, a_true = arrays["a_hat"], arrays["a_true"]
         names = meta["info"]["parameter_names"]
-        fig, axes = plt.subplots(3, 6, figsize=(13, 6), sharex=True)
-        for j, ax in enumerate(axes.flat):
+        rows = math.ceil(a_hat.shape[1] / 6)  # 3 rows for the paper's 18
+        fig, axes = plt.subplots(rows, 6, figsize=(13, 2 * rows), sharex=True)
+        for ax in axes.flat[a_hat.shape[1]:]:
+            ax.set_visible(False)
+        for j, ax in enumerate(axes.flat[:a_hat.shape[1]]):
             ax.plot(t, a_hat[:, j])
             ax.axhline(a_true[j], color="k", ls="--", lw=0.8)
             ax.set_title(names[j], fontsize=9)

@@ -44,7 +44,7 @@ class ModelErrorConfig:
     payload: Payload = dc.field(default_factory=Payload)
     # Factors (> 0) on each arm link's mass and rotational inertia together,
     # one per link in the robot's order (mobile: column, upper arm, forearm;
-    # planar: links 1–4); [] leaves every link nominal.
+    # planar: links 1–n); [] leaves every link nominal.
     link_mass_scale: list[float] = dc.field(default_factory=list)
     # Factors (> 0) on each arm link's rotational inertia only; [] nominal.
     link_inertia_scale: list[float] = dc.field(default_factory=list)

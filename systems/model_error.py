@@ -12,7 +12,7 @@ the nominal robot data and never see it.
 
 The scale factors are listed per "scaled link", in an order each robot
 defines (mobile manipulator: ARM_LINK_NAMES, its three arm links; planar arm:
-LINK_NAMES, its four links), so that a scenario reads, e.g.
+link_names(n), its n links), so that a scenario reads, e.g.
 
     model_error: {payload_mass: 1.0, link_mass_scale: [1.0, 1.2, 1.0]}
 
@@ -185,10 +185,15 @@ def AddModelsWithError(plant, urdf_path, scaled_links, payload_parent, model_err
     (`urdf_with_model_error`) and returns the model instances. None or a
     nominal error (ModelError.is_nominal) parses the file itself, as
     Parser(plant).AddModels does without model error."""
-    if model_error is not None:
-        model_error.validate(len(scaled_links))
-    if model_error is None or model_error.is_nominal:
+    if model_error is None or model_error.validate(len(scaled_links)).is_nominal:
         return Parser(plant).AddModels(str(urdf_path))
-    text = urdf_with_model_error(Path(urdf_path).read_text(), scaled_links, payload_parent,
-                                 model_error)
-    return Parser(plant).AddModelsFromString(text, "urdf")
+    return AddModelsFromTextWithError(plant, Path(urdf_path).read_text(), scaled_links,
+                                      payload_parent, model_error)
+
+
+def AddModelsFromTextWithError(plant, urdf_text, scaled_links, payload_parent,
+                               model_error=None):
+    """As AddModelsWithError, for URDF text (a robot generated at build time)."""
+    if model_error is not None and not model_error.validate(len(scaled_links)).is_nominal:
+        urdf_text = urdf_with_model_error(urdf_text, scaled_links, payload_parent, model_error)
+    return Parser(plant).AddModelsFromString(urdf_text, "urdf")

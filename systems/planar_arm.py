@@ -1,7 +1,11 @@
-"""The 4-DOF planar arm of seed 001 (Eq. 34): data, kinematics and regressor.
+"""The planar arm of seed 001 (Eq. 34: 4 links), or a chain of n links: data,
+its URDF, kinematics and regressor.
 
 Plain functions (numpy, and numba for the per-step kernels), no Drake but in
-the plant factory `AddPlanarArm` (imported when called). Joint angles are relative; the absolute angle
+the plant factories `AddPlanarArm` and `MakePlanarArmPlant` (imported when
+called). The URDF is generated from the link data (`planar_arm_urdf`);
+urdf/planar_4dof.urdf is its text for the paper's arm, kept for other tools.
+Joint angles are relative; the absolute angle
 of link i is θ_i = q_1 + … + q_i. Kinematic functions take q of shape (..., n)
 and broadcast over leading (batch) dimensions, so a resolver can evaluate
 several configurations with one call.
@@ -22,11 +26,13 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+# planar_arm_urdf(PAPER_ARM), written out (a test checks that they agree).
 URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "planar_4dof.urdf"
-# The URDF's links, base to tip (the scaled links of a ModelError), and its
-# end-effector link at the tip of link 4.
-LINK_NAMES = ("link1", "link2", "link3", "link4")
+# The end-effector link, welded at the tip of the last link.
 END_EFFECTOR_LINK = "end_effector"
+# Link colours of the URDF's visuals, base to tip (repeated after the eighth).
+LINK_COLORS = ("0.85 0.33 0.10 1", "0.93 0.69 0.13 1", "0.47 0.67 0.19 1", "0.30 0.75 0.93 1",
+               "0.49 0.18 0.56 1", "0.64 0.08 0.18 1", "0.00 0.45 0.74 1", "0.60 0.60 0.60 1")
 
 
 @dataclass(frozen=True)
@@ -52,19 +58,107 @@ class PlanarArmParameters:
 PAPER_ARM = PlanarArmParameters()
 
 
-def AddPlanarArm(plant, model_error=None):
-    """Parses the arm's URDF into `plant` (before Finalize) and returns its
-    model instance.
+def link_names(n):
+    """The URDF's links, base to tip ("link1" … "link<n>"): the scaled links
+    of a ModelError."""
+    return tuple(f"link{i}" for i in range(1, n + 1))
+
+
+def _number(value):
+    """A float as URDF text that reads back as the same double."""
+    return repr(float(value))
+
+
+def planar_arm_urdf(arm=PAPER_ARM):
+    """The URDF text of an arm (PlanarArmParameters): robot "planar_<n>dof",
+    links link1 … link<n> on continuous joints joint1 … joint<n> about z
+    (joint i + 1 at the tip of link i), each joint with a transmission, and
+    the link END_EFFECTOR_LINK welded at the tip of link n."""
+    n = arm.num_links
+    for name in ("masses", "inertias", "friction"):
+        if len(getattr(arm, name)) != n:
+            raise ValueError(f"PlanarArmParameters.{name} has {len(getattr(arm, name))} "
+                             f"entries, lengths {n}")
+    lines = ['<?xml version="1.0"?>',
+             f"<!-- {n}-link planar arm of Sadeghian & Keshmiri (seed 001, Eq. 34: 4 links), in the",
+             "     horizontal x-y plane (joint axes along z, parallel to gravity: g(q) = 0).",
+             "     Link i: length l_i along its x axis, mass m_i, centre of mass at l_i/2,",
+             "     inertia I_i about the centre of mass (I_xx = I_yy = I_i/2, a thin plate in",
+             "     the plane, so that Drake accepts it; only I_zz acts in planar motion),",
+             "     viscous joint friction c_i as joint damping. Generated from the link data",
+             "     by systems.planar_arm.planar_arm_urdf: edit the data, not this text. -->",
+             f'<robot name="planar_{n}dof">']
+    parent, offset = "world", "0"
+    for i, (l, m, inertia, c) in enumerate(zip(arm.lengths, arm.masses, arm.inertias,
+                                                arm.friction), start=1):
+        com, half = _number(0.5 * l), _number(0.5 * inertia)
+        lines += [
+            f'  <link name="link{i}">',
+            "    <inertial>",
+            f'      <origin xyz="{com} 0 0"/>',
+            f'      <mass value="{_number(m)}"/>',
+            f'      <inertia ixx="{half}" iyy="{half}" izz="{_number(inertia)}" '
+            f'ixy="0" ixz="0" iyz="0"/>',
+            "    </inertial>",
+            "    <visual>",
+            f'      <origin xyz="{com} 0 0"/>',
+            f'      <geometry><box size="{_number(l)} 0.04 0.02"/></geometry>',
+            f'      <material name="link{i}_color"><color rgba="'
+            f'{LINK_COLORS[(i - 1) % len(LINK_COLORS)]}"/></material>',
+            "    </visual>",
+            "    <visual>",
+            '      <geometry><cylinder radius="0.03" length="0.03"/></geometry>',
+            '      <material name="joint_color"><color rgba="0.2 0.2 0.2 1"/></material>',
+            "    </visual>",
+            "  </link>",
+            f'  <joint name="joint{i}" type="continuous">',
+            f'    <parent link="{parent}"/>',
+            f'    <child link="link{i}"/>',
+            f'    <origin xyz="{offset} 0 0"/>',
+            '    <axis xyz="0 0 1"/>',
+            f'    <dynamics damping="{_number(c)}"/>',
+            "  </joint>",
+            f'  <transmission type="SimpleTransmission" name="joint{i}_transmission">',
+            f'    <actuator name="joint{i}_motor"/>',
+            f'    <joint name="joint{i}"/>',
+            "    <mechanicalReduction>1</mechanicalReduction>",
+            "  </transmission>"]
+        parent, offset = f"link{i}", _number(l)
+    lines += [f'  <link name="{END_EFFECTOR_LINK}"/>',
+              '  <joint name="end_effector_weld" type="fixed">',
+              f'    <parent link="{parent}"/>',
+              f'    <child link="{END_EFFECTOR_LINK}"/>',
+              f'    <origin xyz="{offset} 0 0"/>',
+              "  </joint>",
+              "</robot>"]
+    return "\n".join(lines) + "\n"
+
+
+def AddPlanarArm(plant, model_error=None, arm=PAPER_ARM):
+    """Parses the URDF of `arm` (planar_arm_urdf) into `plant` (before
+    Finalize) and returns its model instance.
 
     model_error: an optional systems.model_error.ModelError for this plant
-    only (scale factors for LINK_NAMES, the payload at END_EFFECTOR_LINK);
+    only (scale factors for link_names(n), the payload at END_EFFECTOR_LINK);
     None parses the URDF as it is.
     """
-    from systems.model_error import AddModelsWithError  # Drake: only for the plant
+    from systems.model_error import AddModelsFromTextWithError  # Drake: only for the plant
 
-    (instance,) = AddModelsWithError(plant, URDF_PATH, LINK_NAMES, END_EFFECTOR_LINK,
-                                     model_error)
+    (instance,) = AddModelsFromTextWithError(plant, planar_arm_urdf(arm),
+                                             link_names(arm.num_links), END_EFFECTOR_LINK,
+                                             model_error)
     return instance
+
+
+def MakePlanarArmPlant(arm=PAPER_ARM):
+    """A finalized continuous MultibodyPlant of `arm` alone (no model error):
+    a controller's own model of the arm."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    plant = MultibodyPlant(time_step=0.0)
+    AddPlanarArm(plant, arm=arm)
+    plant.Finalize()
+    return plant
 
 
 def parameter_names(n=4):

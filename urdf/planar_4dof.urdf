@@ -1,10 +1,11 @@
 <?xml version="1.0"?>
-<!-- 4-DOF planar arm of Sadeghian & Keshmiri (seed 001, Eq. 34), moving in the
+<!-- 4-link planar arm of Sadeghian & Keshmiri (seed 001, Eq. 34: 4 links), in the
      horizontal x-y plane (joint axes along z, parallel to gravity: g(q) = 0).
      Link i: length l_i along its x axis, mass m_i, centre of mass at l_i/2,
      inertia I_i about the centre of mass (I_xx = I_yy = I_i/2, a thin plate in
      the plane, so that Drake accepts it; only I_zz acts in planar motion),
-     viscous joint friction c_i as joint damping. Data: systems/planar_arm.py. -->
+     viscous joint friction c_i as joint damping. Generated from the link data
+     by systems.planar_arm.planar_arm_urdf: edit the data, not this text. -->
 <robot name="planar_4dof">
   <link name="link1">
     <inertial>
