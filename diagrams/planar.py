@@ -287,6 +287,16 @@ class PlanarScenario(Scenario):
                     f"{self.singularity_threshold:g}")
 
 
+def task_model(tasks, lengths):
+    """(PlanarTaskKinematics, TaskReferences) of a list of PlanarTask on an
+    arm of these link lengths (m): x(q), J(q) and x_d(t), ẋ_d(t), ẍ_d(t)."""
+    kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in tasks], lengths)
+    references = TaskReferences([t.dim for t in tasks], [t.reference_offset for t in tasks],
+                                [t.reference_radius for t in tasks],
+                                [t.reference_rate for t in tasks])
+    return kinematics, references
+
+
 def role_sizes(scenario):
     """The symbols of diagrams.roles.PLANAR_ROLES for this scenario: n joints,
     m main-task rows, k task rows in all, p model parameters."""
@@ -374,10 +384,7 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
 
     tasks = scenario.tasks
     dims = [t.dim for t in tasks]
-    kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in tasks], lengths)
-    references = TaskReferences(dims, [t.reference_offset for t in tasks],
-                                [t.reference_radius for t in tasks],
-                                [t.reference_rate for t in tasks])
+    kinematics, references = task_model(tasks, lengths)
     if trajectory is None:
         trajectory = builder.AddNamedSystem("task_trajectories", TaskTrajectories(references))
     else:

@@ -87,7 +87,8 @@ def test_overrides_apply_in_order_and_alias_once(tmp_path):
     ("controller=!Nonlinear {Gamma: [1]}", "--set controller: field 'controller.Gamma' is "
                                            "unknown; Nonlinear has initial_estimate_scale, K, k1"),
     ("controller.num_hidden=3", "--set controller.num_hidden: field 'controller.num_hidden' is "
-                                "unknown; Adaptive has initial_estimate_scale, K, k1, Gamma"),
+                                "unknown; Adaptive has initial_estimate_scale, K, k1, regressor, "
+                                "Gamma"),
     ("controller=!Adaptive [1]", "--set controller: the tag !Adaptive (line 1) must mark a "
                                  "mapping"),
     ("tasks.0.gain=[5, 5", "--set tasks.0.gain: value '[5, 5' is not valid YAML"),
