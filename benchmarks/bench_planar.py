@@ -1,7 +1,9 @@
 """Planar-arm benchmark: real-time factor per scenario, microseconds per
-control step, and how the per-step cost grows with joints and tasks.
+control step, how the per-step cost grows with joints and tasks, and the
+adaptive run on chains of 3 to 8 links (diagrams.planar_chain) with either
+regressor.
 
-    python benchmarks/bench_planar.py [--repeat 3]
+    python benchmarks/bench_planar.py [--repeat 3] [--tables scenarios math chain]
 
 Runs are warm (numba's compiled kernels are loaded by a first run, which is not
 counted). The control step is timed inside the simulation: one call of the
@@ -16,7 +18,8 @@ import timeit
 
 import numpy as np
 
-from diagrams.planar import BuildPlanarDiagram
+from diagrams.planar import BuildPlanarDiagram, num_parameters
+from diagrams.planar_chain import chain_scenario
 from diagrams.run import KINDS
 from diagrams.scenario_io import load_scenario
 from diagrams.simulate import simulate
@@ -56,19 +59,38 @@ def run(name):
     return simulate(BuildPlanarDiagram(scenario), scenario, scenario_id, quiet=True)
 
 
+def timed_runs(make_runs, repeat):
+    """(median real-time factor, median µs, p99 µs of a control step) of each
+    make_run() → (arrays, meta) in `make_runs`, over `repeat` rounds, each
+    round running every one in turn (so that a busy machine slows all alike)."""
+    rtf, steps = [[] for _ in make_runs], [[] for _ in make_runs]
+    for _ in range(repeat):
+        for i, make_run in enumerate(make_runs):
+            with StepTimer() as timer:
+                _, meta = make_run()
+            rtf[i].append(meta["real_time_factor"])
+            steps[i].extend(timer.samples)
+    return [(statistics.median(r), 1e6 * statistics.median(x), 1e6 * np.percentile(x, 99))
+            for r, x in zip(rtf, steps)]
+
+
 def scenario_table(repeat):
     run(SCENARIOS[0])  # warm-up: loads the compiled kernels
-    rows = []
-    for name in SCENARIOS:
-        rtf, steps = [], []
-        for _ in range(repeat):
-            with StepTimer() as timer:
-                _, meta = run(name)
-            rtf.append(meta["real_time_factor"])
-            steps.extend(timer.samples)
-        rows.append((name, statistics.median(rtf), 1e6 * statistics.median(steps),
-                     1e6 * np.percentile(steps, 99)))
-    return rows
+    runs = [lambda name=name: run(name) for name in SCENARIOS]
+    return [(name, *row) for name, row in zip(SCENARIOS, timed_runs(runs, repeat))]
+
+
+def chain_table(repeat, duration=2.0, links=range(3, 9), regressors=("paper", "tree")):
+    """Rows (n, regressor, real-time factor, step median µs, p99 µs) of
+    planar_adaptive on the n-link chain, `duration` s a run."""
+    def chain_run(scenario):
+        return simulate(BuildPlanarDiagram(scenario), scenario, "chain", quiet=True)
+    for regressor in regressors:  # warm-up
+        chain_run(chain_scenario(links[0], regressor, duration=0.1))
+    cases = [(n, regressor) for n in links for regressor in regressors]
+    runs = [lambda s=chain_scenario(n, regressor, duration=duration): chain_run(s)
+            for n, regressor in cases]
+    return [(*case, *row) for case, row in zip(cases, timed_runs(runs, repeat))]
 
 
 def math_step_us(n, extra_tasks, number=2000):
@@ -106,18 +128,31 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=3, help="runs per scenario")
+    parser.add_argument("--tables", nargs="+", choices=("scenarios", "math", "chain"),
+                        default=("scenarios", "math", "chain"), help="which tables to measure")
     args = parser.parse_args()
     print(f"machine: {machine()}\n")
-    print("| scenario | real-time factor | control step, median µs | p99 µs |")
-    print("|---|---|---|---|")
-    for name, rtf, median, p99 in scenario_table(args.repeat):
-        print(f"| {name} | {rtf:.1f} | {median:.0f} | {p99:.0f} |")
-    print("\nControl-step math alone (resolver with q̈_r + regressor + control law), median µs:\n")
-    print("| joints n | tasks: EE only | EE + 2 | EE + 4 |")
-    print("|---|---|---|---|")
-    for n in (4, 8, 16, 32):
-        cells = [f"{math_step_us(n, k):.1f}" for k in (0, 2, 4)]
-        print(f"| {n} | " + " | ".join(cells) + " |")
+    if "scenarios" in args.tables:
+        print("| scenario | real-time factor | control step, median µs | p99 µs |")
+        print("|---|---|---|---|")
+        for name, rtf, median, p99 in scenario_table(args.repeat):
+            print(f"| {name} | {rtf:.1f} | {median:.0f} | {p99:.0f} |")
+    if "math" in args.tables:
+        print("\nControl-step math alone (resolver with q̈_r + regressor + control law), "
+              "median µs:\n")
+        print("| joints n | tasks: EE only | EE + 2 | EE + 4 |")
+        print("|---|---|---|---|")
+        for n in (4, 8, 16, 32):
+            cells = [f"{math_step_us(n, k):.1f}" for k in (0, 2, 4)]
+            print(f"| {n} | " + " | ".join(cells) + " |")
+    if "chain" in args.tables:
+        print("\nplanar_adaptive on n-link chains (diagrams.planar_chain), 2 s runs:\n")
+        print("| links n | regressor | parameters | real-time factor | control step, median µs "
+              "| p99 µs |")
+        print("|---|---|---|---|---|---|")
+        for n, regressor, rtf, median, p99 in chain_table(args.repeat):
+            print(f"| {n} | {regressor} | {num_parameters(regressor, n)} | {rtf:.1f} | "
+                  f"{median:.0f} | {p99:.0f} |")
 
 
 if __name__ == "__main__":
