@@ -80,7 +80,7 @@ def planar_arm_urdf(arm=PAPER_ARM):
             raise ValueError(f"PlanarArmParameters.{name} has {len(getattr(arm, name))} "
                              f"entries, lengths {n}")
     lines = ['<?xml version="1.0"?>',
-             f"<!-- {n}-link planar arm of Sadeghian & Keshmiri (seed 001, Eq. 34: 4 links), in the",
+             f"<!-- Planar arm of {n} links after Sadeghian & Keshmiri (seed 001, Eq. 34), in the",
              "     horizontal x-y plane (joint axes along z, parallel to gravity: g(q) = 0).",
              "     Link i: length l_i along its x axis, mass m_i, centre of mass at l_i/2,",
              "     inertia I_i about the centre of mass (I_xx = I_yy = I_i/2, a thin plate in",

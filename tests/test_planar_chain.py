@@ -11,7 +11,7 @@ from pydrake.multibody.tree import MultibodyForces
 from diagrams.planar import PAPER_GAMMA, BuildPlanarDiagram, role_sizes
 from diagrams.planar_chain import chain_arm, chain_gamma, chain_scenario
 from diagrams.run import KINDS
-from diagrams.scenario_io import ScenarioError, load_scenario
+from diagrams.scenario_io import ScenarioError, load_scenario, scenario_path
 from diagrams.simulate import simulate
 from systems.base_parameter_regressor import BaseParameterRegressor
 from systems.planar_arm import (PAPER_ARM, URDF_PATH, MakePlanarArmPlant, PlanarArmParameters,
@@ -95,15 +95,17 @@ def test_tree_base_regressor_gives_the_chains_inverse_dynamics(n):
         set_state(plant, context, q, v)
         tau = inverse_dynamics(plant, context, a_r)
         scale = np.abs(tau).max()
-        np.testing.assert_allclose(tree_regressor(model, q, v, v, a_r) @ model.inertial_parameters(),
-                                   tau, atol=1e-12 * scale)
+        theta = model.inertial_parameters()
+        np.testing.assert_allclose(tree_regressor(model, q, v, v, a_r) @ theta, tau,
+                                   atol=1e-12 * scale)
         np.testing.assert_allclose(regressor(q, v, v, a_r) @ theta_b, tau, atol=1e-11 * scale)
         # the Christoffel form of C, against the paper's closed form (same C)
         np.testing.assert_allclose(regressor(q, v, v_r, a_r) @ theta_b,
                                    PlanarRegressor(arm.lengths)(q, v, v_r, a_r)
                                    @ lumped_parameters(arm), atol=1e-11 * scale)
         w = rng.normal(size=n)
-        np.testing.assert_allclose(regressor.mass_times(q, w, regressor.mass_matrix_metric(theta_b)),
+        metric = regressor.mass_matrix_metric(theta_b)
+        np.testing.assert_allclose(regressor.mass_times(q, w, metric),
                                    plant.CalcMassMatrix(context) @ w, atol=1e-12 * scale)
 
 
@@ -163,7 +165,8 @@ SIX = "planar_adaptive_6link"
     ("q0: [0.8727, ", "q0: [", "field 'q0' must have 6 entries, got 5"),
     ("K: [8.0, 8.0, 8.0, 8.0, 8.0, 8.0]", "K: [8.0, 8.0, 8.0, 8.0]",
      "field 'controller.K' must have 6 entries, got 4"),
-    ("regressor: paper", "regressor: tree", "field 'controller.Gamma' must have 22 entries, got 28"),
+    ("regressor: paper", "regressor: tree",
+     "field 'controller.Gamma' must have 22 entries, got 28"),
     ("regressor: paper", "regressor: newton", "field 'controller.regressor' is 'newton'"),
     ("resolver: recursive", "resolver: recursive\nmodel_error: {link_mass_scale: [1, 1, 1, 1]}",
      "field 'model_error.link_mass_scale' must have 6 entries"),
@@ -176,9 +179,9 @@ def test_bad_chain_data_is_one_line_naming_the_field(tmp_path, replace, by, mess
 
 def test_paper_gains_do_not_fit_another_chain(tmp_path):
     """The default Γ is the paper's 18 entries: a chain must give its own."""
-    path = variant(tmp_path, SIX, "  Gamma: [0.1, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.1, 0.2, "
-                   "0.2, 0.1, 0.2, 0.2, 0.1,\n          0.2, 0.2, 0.1, 0.2, 0.2, 0.1, 30, 30, 28, 22, "
-                   "16, 10]\n", "")
+    text = scenario_path(SIX).read_text()
+    gamma = text[text.index("  Gamma:"):text.index("resolver:")]
+    path = variant(tmp_path, SIX, gamma, "")
     with pytest.raises(ScenarioError, match=r"field 'controller.Gamma' must have 28 entries, "
                                             r"got 18"):
         load_scenario(path, SCHEMAS)
