@@ -13,8 +13,9 @@ zero), in the world frame. Its derivatives are exact.
 import math
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
+
+from systems.cached_outputs import DeclareCachedOutputs
 
 PAPER_START = (0.95, 0.0, 0.60)
 
@@ -57,16 +58,8 @@ class EndEffectorTrajectory(LeafSystem):
             raise ValueError(f"end-effector trajectory: p0 needs 3 entries, got {len(p0)}")
         self._args = (p0, float(speed), float(amplitude_y), float(rate_y), float(amplitude_z),
                       float(rate_z))
-        self._cache = self.DeclareCacheEntry(
-            "path", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_path),
-            {self.time_ticket()})
-        for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
-            self.DeclareVectorOutputPort(name, 3, self._output(i), {self._cache.ticket()})
+        DeclareCachedOutputs(self, "path", self._calc_path, {self.time_ticket()},
+                             [("x_d", 3, 0), ("xdot_d", 3, 1), ("xddot_d", 3, 2)])
 
     def _calc_path(self, context, abstract_value):
         abstract_value.set_value(end_effector_path(context.get_time(), *self._args))
-
-    def _output(self, i):
-        def calc(context, output):
-            output.set_value(self._cache.Eval(context)[i])
-        return calc

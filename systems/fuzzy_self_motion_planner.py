@@ -62,8 +62,9 @@ LeafSystem is a thin wrapper over `plan_self_motion`.
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
+
+from systems.cached_outputs import DeclareCachedOutputs
 
 DISTRIBUTIONS = ("gradient", "per_joint")  # readings of Eq. 18 (module doc)
 INPUT_SETS = ("ZE", "VS", "QS", "SM", "NS")
@@ -192,13 +193,10 @@ class FuzzySelfMotionPlanner(LeafSystem):
         self._u_port = self.DeclareVectorInputPort("safety_margins", n_s)
         self._grad_port = self.DeclareVectorInputPort("objective_gradients", n_s * n)
         self._qdot_port = self.DeclareVectorInputPort("joint_speeds", n)
-        self._cache = self.DeclareCacheEntry(
-            "plan", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_plan),
-            {self.all_input_ports_ticket()})
-        for i, (name, size) in enumerate((("self_motion_gains", n_s * n),
-                                          ("self_motion_velocities", n_s * n),
-                                          ("rule_activations", n_s * 5))):
-            self.DeclareVectorOutputPort(name, size, self._output(i), {self._cache.ticket()})
+        DeclareCachedOutputs(self, "plan", self._calc_plan, {self.all_input_ports_ticket()},
+                             [("self_motion_gains", n_s * n, 0),
+                              ("self_motion_velocities", n_s * n, 1),
+                              ("rule_activations", n_s * 5, 2)])
 
     def _calc_plan(self, context, abstract_value):
         n_s, n = self.num_tasks, self.num_joints
@@ -207,11 +205,6 @@ class FuzzySelfMotionPlanner(LeafSystem):
             self._qdot_port.Eval(context), self._qdot_min, self._qdot_max, self._weights,
             self._along_gradient)
         abstract_value.set_value((k.ravel(), qdot_s.ravel(), mu.ravel()))
-
-    def _output(self, i):
-        def calc(context, output):
-            output.set_value(self._cache.Eval(context)[i])
-        return calc
 
 
 def _validated(weights, qdot_min, qdot_max):

@@ -15,9 +15,9 @@ the direction (q̇, ẋ_d, ẍ_d): both sides are evaluated in the same batched 
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
+from systems.cached_outputs import DeclareCachedOutputs
 from systems.small_linalg import damped_right_pinv, matmul_into
 
 RESOLVER_METHODS = ("recursive", "chiaverini")
@@ -166,19 +166,12 @@ class MultiPriorityResolver(LeafSystem):
         self._xd_port = self.DeclareVectorInputPort("x_d", m_total)
         self._xdd_port = self.DeclareVectorInputPort("xdot_d", m_total)
         self._xddd_port = self.DeclareVectorInputPort("xddot_d", m_total)
-        self._cache = self.DeclareCacheEntry(
-            "resolution",
-            ValueProducer(allocate=AbstractValue.Make(dict()).Clone, calc=self._calc_resolution),
-            {self.all_input_ports_ticket(), self.time_ticket()})
-        for name, size in (("qdot_r", num_joints), ("qddot_r", num_joints),
-                           ("task_error", m_total), ("main_task_error", m1),
-                           ("main_task_jacobian", m1 * num_joints)):
-            self.DeclareVectorOutputPort(name, size, self._output(name), {self._cache.ticket()})
-
-    def _output(self, key):
-        def calc(context, output):
-            output.set_value(self._cache.Eval(context)[key])
-        return calc
+        DeclareCachedOutputs(
+            self, "resolution", self._calc_resolution,
+            {self.all_input_ports_ticket(), self.time_ticket()},
+            [(name, size, name) for name, size in (
+                ("qdot_r", num_joints), ("qddot_r", num_joints), ("task_error", m_total),
+                ("main_task_error", m1), ("main_task_jacobian", m1 * num_joints))])
 
     def _calc_resolution(self, context, abstract_value):
         state = self._state_port.Eval(context)

@@ -8,8 +8,9 @@ about 10). The metrics read the position error at every control step.
 """
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
+
+from systems.cached_outputs import DeclareCachedOutputs
 
 
 class TaskSpaceError(LeafSystem):
@@ -44,11 +45,9 @@ class TaskSpaceError(LeafSystem):
                                                        self._nq + int(num_velocities))
         self._xd_port = self.DeclareVectorInputPort("x_d", 3)
         self._xdd_port = self.DeclareVectorInputPort("xdot_d", 3)
-        self._cache = self.DeclareCacheEntry(
-            "errors", ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc),
-            {self.all_input_ports_ticket()})
-        for i, name in enumerate(("position_error", "velocity_error", "end_effector_position")):
-            self.DeclareVectorOutputPort(name, 3, self._output(i), {self._cache.ticket()})
+        DeclareCachedOutputs(self, "errors", self._calc, {self.all_input_ports_ticket()},
+                             [("position_error", 3, 0), ("velocity_error", 3, 1),
+                              ("end_effector_position", 3, 2)])
 
     def _calc(self, context, abstract_value):
         state = self._state_port.Eval(context)
@@ -56,8 +55,3 @@ class TaskSpaceError(LeafSystem):
         xdot = J @ state[self._speeds]
         abstract_value.set_value((x - self._xd_port.Eval(context),
                                   xdot - self._xdd_port.Eval(context), x))
-
-    def _output(self, i):
-        def calc(context, output):
-            output.set_value(self._cache.Eval(context)[i])
-        return calc

@@ -9,8 +9,9 @@ angle π/2 − 0.25 t, and q1 = 35°.
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
+
+from systems.cached_outputs import DeclareCachedOutputs
 
 
 class TaskReferences:
@@ -78,18 +79,9 @@ class TaskTrajectories(LeafSystem):
     def __init__(self, references):
         super().__init__()
         self._references = references
-        self._cache = self.DeclareCacheEntry(
-            "references",
-            ValueProducer(allocate=AbstractValue.Make(()).Clone, calc=self._calc_references),
-            {self.time_ticket()})
-        for i, name in enumerate(("x_d", "xdot_d", "xddot_d")):
-            self.DeclareVectorOutputPort(name, references.size, self._output(i),
-                                         {self._cache.ticket()})
+        m = references.size
+        DeclareCachedOutputs(self, "references", self._calc_references, {self.time_ticket()},
+                             [("x_d", m, 0), ("xdot_d", m, 1), ("xddot_d", m, 2)])
 
     def _calc_references(self, context, abstract_value):
         abstract_value.set_value(self._references(context.get_time()))
-
-    def _output(self, i):
-        def calc(context, output):
-            output.set_value(self._cache.Eval(context)[i])
-        return calc
