@@ -242,13 +242,12 @@ def tree_kinematics(q, links, R, o, z, c, inertia):
 
 
 @njit(cache=True)
-def tree_rnea(links, o, z, c, inertia, qd, qdd, base_acceleration, tau, work):
+def tree_rnea(links, o, z, c, inertia, qd, qdd, base_acceleration, tau, f, m):
     """τ = M q̈ + C q̇ (+ the gravity term for base_acceleration = −g).
-    work: scratch (n, 15): ω, α, a, f, n of every link; afterwards f[k], n[k]
-    (columns 9–14, world axes, n about o_k) are the wrench that link k's parent
-    exerts on the subtree of k (`link_wrench`)."""
+    f, m (n, 3): outputs, the force and the moment (about o_k), world axes,
+    that link k's parent exerts on the subtree of k (`link_wrench`)."""
     n = qd.shape[0]
-    w, al, ac, f, m = work[:, 0:3], work[:, 3:6], work[:, 6:9], work[:, 9:12], work[:, 12:15]
+    w, al, ac = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))  # ω, α, a of every link
     d, wd, wc = np.empty(3), np.empty(3), np.empty(3)
     Iw, Ia, F = np.empty(3), np.empty(3), np.empty(3)
     for k in range(n):
@@ -370,19 +369,20 @@ def tree_dynamics(q, v, links, gravity, M, h):
     c = np.empty((n, 3))
     inertia = np.empty((n, 3, 3))
     tree_kinematics(q, links, R, o, z, c, inertia)
-    tree_rnea(links, o, z, c, inertia, v, np.zeros(n), -gravity, h, np.empty((n, 15)))
+    tree_rnea(links, o, z, c, inertia, v, np.zeros(n), -gravity, h, np.empty((n, 3)),
+              np.empty((n, 3)))
     tree_mass_matrix(links, o, z, c, inertia, M)
 
 
 @njit(cache=True)
-def link_wrench(R, work, k, out):
+def link_wrench(R, force, moment, k, out):
     """out = [f; n] (6), the wrench on the subtree of link k from its parent
-    after a `tree_rnea` pass (n about k's origin), in link k's axes."""
+    (force, moment of a `tree_rnea` pass, n about k's origin), in link k's axes."""
     for a in range(3):
         f, m = 0.0, 0.0
         for e in range(3):
-            f += R[k, e, a] * work[k, 9 + e]
-            m += R[k, e, a] * work[k, 12 + e]
+            f += R[k, e, a] * force[k, e]
+            m += R[k, e, a] * moment[k, e]
         out[a], out[3 + a] = f, m
 
 

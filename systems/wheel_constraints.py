@@ -27,9 +27,9 @@ correct; the pose follows from the wheel rates through ξ̇ = S q̇.
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
+from systems.cached_outputs import DeclareCachedOutputs
 from systems.mobile_manipulator import (BASE_JOINT_NAME, NUM_POSITIONS, PHI, PLATFORM_BODY,
                                         REFERENCE_ROBOT, constraint_bias,
                                         fill_constraint_matrix, joint_damping)
@@ -43,8 +43,8 @@ DEFAULT_DRIFT_RATE = 50.0
 
 
 @njit(cache=True)
-def wheel_constraint_step(x, u, links, gravity, platform, model, work, M, h, force, lam,
-                          residual, wrench):
+def wheel_constraint_step(x, u, links, gravity, platform, B, damping, effort_limit,
+                          wheel_radius, half_track, drift_rate, force, lam, residual, wrench):
     """Constraint force Āᵀλ, multipliers λ, residual A ξ̇ and the ground's
     out-of-plane wrench at one state.
 
@@ -53,11 +53,9 @@ def wheel_constraint_step(x, u, links, gravity, platform, model, work, M, h, for
         u: actuation (nu); clamped to ±effort_limit like the plant does.
         links, gravity: the plant's `rigid_body_tree.TreeModel` (links, gravity);
             platform: the index of the platform's link (the base joint's last).
-        model: (8, nu + 2) = [B | D | p]: the actuation matrix B (8, nu), the
-            joint damping diagonal D (8) and p = [r, b, α, effort limits (nu)].
-        work: scratch (8, 20): Ā (rows 0–2, columns 0–7), [Āᵀ, τ_all] (8–11),
-            M⁻¹ [Āᵀ, τ_all] (12–15), Ā M⁻¹ Āᵀ (rows 0–2, 16–18), λ (rows 0–2, 19).
-        M (8, 8), h (8): scratch, filled with M(ζ) and h = C ζ̇ − τ_g.
+        B: the actuation matrix (8, nu); damping: the joint damping diagonal D
+            (8); effort_limit: (nu).
+        wheel_radius r, half_track b (m); drift_rate α (1/s).
         force (8), lam (3), residual (3), wrench (3): outputs; wrench is
             [F_z, M_x, M_y] of the base joint's reaction at O_m in P, from a
             Newton–Euler pass with the constrained accelerations v̇.
@@ -65,30 +63,21 @@ def wheel_constraint_step(x, u, links, gravity, platform, model, work, M, h, for
         False when M or Ā M⁻¹ Āᵀ is not numerically positive definite (the
         outputs are then zero), else True.
     """
-    n = M.shape[0]
+    n = x.shape[0] // 2
     nu = u.shape[0]
     R, inertia = np.empty((n, 3, 3)), np.empty((n, 3, 3))
     o, z, cm = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
-    tree_work = np.empty((n, 15))
+    link_force, link_moment = np.empty((n, 3)), np.empty((n, 3))
+    M, h = np.empty((n, n)), np.empty(n)  # M(ζ), h = C ζ̇ − τ_g
     tree_kinematics(x[:n], links, R, o, z, cm, inertia)
-    tree_rnea(links, o, z, cm, inertia, x[n:], np.zeros(n), -gravity, h, tree_work)
+    tree_rnea(links, o, z, cm, inertia, x[n:], np.zeros(n), -gravity, h, link_force,
+              link_moment)
     tree_mass_matrix(links, o, z, cm, inertia, M)
-    B = model[:, :nu]
-    damping = model[:, nu]
-    params = model[:, nu + 1]
-    r, b, alpha = params[0], params[1], params[2]
-    effort_limit = params[3:3 + nu]
-    work_A = work[:3, 0:n]
-    work_rhs = work[:, n:n + 4]
-    work_X = work[:, n + 4:n + 8]
-    work_G = work[:3, n + 8:n + 11]
-    work_l = work[:3, n + 11:n + 12]
     phi = x[PHI]
     v = x[n:]
-    A = work_A
-    A[:, :] = 0.0
-    fill_constraint_matrix(phi, r, b, A)
-    rhs = work_rhs
+    A = np.zeros((3, n))  # Ā
+    fill_constraint_matrix(phi, wheel_radius, half_track, A)
+    rhs = np.empty((n, 4))  # [Āᵀ, τ_all]
     for i in range(n):  # τ_all = B sat(u) + τ_g − C v − D v
         t = -h[i] - damping[i] * v[i]
         for j in range(nu):
@@ -97,8 +86,10 @@ def wheel_constraint_step(x, u, links, gravity, platform, model, work, M, h, for
         rhs[i, 3] = t
         for k in range(3):
             rhs[i, k] = A[k, i]
-    X = work_X
+    X = np.empty((n, 4))
     ok = cholesky_solve(M, rhs, X)  # X = M⁻¹ [Āᵀ, τ_all]
+    G = np.empty((3, 3))  # Ā M⁻¹ Āᵀ
+    rhs_lam = np.empty((3, 1))  # −α Ā v − Ȧ v − Ā M⁻¹ τ_all, then λ
     constraint_bias(phi, v, residual)  # Ȧ v, for now
     for k in range(3):
         s = 0.0
@@ -107,51 +98,31 @@ def wheel_constraint_step(x, u, links, gravity, platform, model, work, M, h, for
         ak = 0.0
         for i in range(n):
             ak += A[k, i] * X[i, 3]
-        work_l[k, 0] = -alpha * s - residual[k] - ak
+        rhs_lam[k, 0] = -drift_rate * s - residual[k] - ak
         residual[k] = s
         for c in range(3):
             g = 0.0
             for i in range(n):
                 g += A[k, i] * X[i, c]
-            work_G[k, c] = g
+            G[k, c] = g
     if ok:
-        ok = cholesky_solve(work_G, work_l, work_l)  # in place: reads row i before writing it
+        ok = cholesky_solve(G, rhs_lam, rhs_lam)  # in place: reads row i before writing it
     if not ok:
         force[:] = 0.0
         lam[:] = 0.0
         wrench[:] = 0.0
         return False
     for k in range(3):
-        lam[k] = work_l[k, 0]
+        lam[k] = rhs_lam[k, 0]
     vdot = np.empty(n)
     for i in range(n):
         force[i] = A[0, i] * lam[0] + A[1, i] * lam[1] + A[2, i] * lam[2]
         vdot[i] = X[i, 3] + X[i, 0] * lam[0] + X[i, 1] * lam[1] + X[i, 2] * lam[2]
-    tree_rnea(links, o, z, cm, inertia, v, vdot, -gravity, np.empty(n), tree_work)
+    tree_rnea(links, o, z, cm, inertia, v, vdot, -gravity, np.empty(n), link_force, link_moment)
     w6 = np.empty(6)
-    link_wrench(R, tree_work, platform, w6)
+    link_wrench(R, link_force, link_moment, platform, w6)
     wrench[0], wrench[1], wrench[2] = w6[2], w6[3], w6[4]
     return True
-
-
-class _ConstraintValues:
-    """The cache entry's value: the three outputs, filled in place."""
-
-    __slots__ = ("force", "multipliers", "residual", "ground_wrench")
-
-    def __init__(self, n):
-        self.force = np.zeros(n)
-        self.multipliers = np.zeros(3)
-        self.residual = np.zeros(3)
-        self.ground_wrench = np.zeros(3)
-
-    def __deepcopy__(self, memo):  # AbstractValue.Clone (one per context)
-        other = _ConstraintValues(self.force.shape[0])
-        other.force[:] = self.force
-        other.multipliers[:] = self.multipliers
-        other.residual[:] = self.residual
-        other.ground_wrench[:] = self.ground_wrench
-        return other
 
 
 class WheelConstraints(LeafSystem):
@@ -207,52 +178,31 @@ class WheelConstraints(LeafSystem):
             raise ValueError(f"joint {BASE_JOINT_NAME!r} must be planar and carry body "
                              f"{PLATFORM_BODY!r}")
         self._platform = base.velocity_start() + 2  # the revolute link of the planar joint
-        if nu + 3 > n:
-            raise ValueError(f"the plant has {nu} actuators; at most {n - 3} fit the model array")
-        effort_limit = np.array([plant.get_joint_actuator(i).effort_limit()
-                                 for i in plant.GetJointActuatorIndices()])
-        # Everything constant, in one array (one argument for the kernel).
-        self._model = np.zeros((n, nu + 2))
-        self._model[:, :nu] = plant.MakeActuationMatrix()
-        self._model[:, nu] = joint_damping(plant)
-        self._model[:3 + nu, nu + 1] = [params.wheel_radius, params.half_track,
-                                         float(drift_rate), *effort_limit]
+        self._B = plant.MakeActuationMatrix()
+        self._damping = joint_damping(plant)
+        self._effort_limit = np.array([plant.get_joint_actuator(i).effort_limit()
+                                       for i in plant.GetJointActuatorIndices()])
+        self._r, self._b = float(params.wheel_radius), float(params.half_track)
         self.drift_rate = float(drift_rate)
-        self._work = np.zeros((n, n + 12))
-        self._M, self._h = np.zeros((n, n)), np.zeros(n)
 
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
         self._actuation_port = self.DeclareVectorInputPort("actuation", nu)
-        self._cache = self.DeclareCacheEntry(
-            "constraint_values",
-            ValueProducer(allocate=AbstractValue.Make(_ConstraintValues(n)).Clone,
-                          calc=self._calc_values),
-            {self.all_input_ports_ticket()})
-        ticket = {self._cache.ticket()}
-        self.DeclareVectorOutputPort("constraint_force", n, self._calc_force, ticket)
-        self.DeclareVectorOutputPort("multipliers", 3, self._calc_multipliers, ticket)
-        self.DeclareVectorOutputPort("constraint_residual", 3, self._calc_residual, ticket)
-        self.DeclareVectorOutputPort("ground_wrench", 3, self._calc_ground_wrench, ticket)
+        outputs = (("constraint_force", n), ("multipliers", 3), ("constraint_residual", 3),
+                   ("ground_wrench", 3))
+        DeclareCachedOutputs(self, "constraint_values", self._calc_values,
+                             {self.all_input_ports_ticket()},
+                             [(name, size, name) for name, size in outputs],
+                             model_value={name: np.zeros(size) for name, size in outputs})
 
     def _calc_values(self, context, abstract_value):
         x = self._state_port.Eval(context)
         u = self._actuation_port.Eval(context)
         values = abstract_value.get_mutable_value()
         ok = wheel_constraint_step(x, u, self._tree.links, self._tree.gravity, self._platform,
-                                   self._model, self._work, self._M, self._h, values.force,
-                                   values.multipliers, values.residual, values.ground_wrench)
+                                   self._B, self._damping, self._effort_limit, self._r, self._b,
+                                   self.drift_rate, values["constraint_force"],
+                                   values["multipliers"], values["constraint_residual"],
+                                   values["ground_wrench"])
         if not ok:
             raise RuntimeError(f"WheelConstraints: the constrained mass matrix is singular at "
                                f"t = {context.get_time():.4f} s, state {x.tolist()}")
-
-    def _calc_force(self, context, output):
-        output.set_value(self._cache.Eval(context).force)
-
-    def _calc_multipliers(self, context, output):
-        output.set_value(self._cache.Eval(context).multipliers)
-
-    def _calc_residual(self, context, output):
-        output.set_value(self._cache.Eval(context).residual)
-
-    def _calc_ground_wrench(self, context, output):
-        output.set_value(self._cache.Eval(context).ground_wrench)
