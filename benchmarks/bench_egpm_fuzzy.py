@@ -98,7 +98,6 @@ class Case:
             port(name).FixValue(self.context, self.x_d if name == "x_d" else self.zeros)
         self.inputs = [port(name) for name in ("safety_margins", "objective_gradients",
                                                "joint_speeds", "plant_state")]
-        self.discrete = self.diagram.AllocateDiscreteVariables()
 
     def set_inputs(self, k):
         u, G, qd, state = self.inputs
@@ -116,8 +115,7 @@ class Case:
         if every_output:
             for port in self.other_ports:
                 port.Eval(self.context)
-        self.diagram.CalcForcedDiscreteVariableUpdate(self.context, self.discrete)
-        self.context.SetDiscreteState(self.discrete)
+        self.context.SetDiscreteState(self.diagram.EvalUniquePeriodicDiscreteUpdate(self.context))
 
 
 def time_case(n, n_s, steps, continuity="procrustes", every_output=True):

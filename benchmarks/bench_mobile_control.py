@@ -70,9 +70,9 @@ def rannc_kernel_us(num_hidden, repeats=3000):
     weights = NetworkWeights.random(n, num_hidden, inputs.size, 0.05, 0).flat()
     args = (weights, rng.normal(size=2 * nq), inputs.source, inputs.scale,
             *rng.normal(size=(5, n)),
-            rng.normal(size=n * n), np.vstack([np.ones((4, n)), np.eye(n)]),
-            np.array([1e-3, 0.01, 0.05, 1.0]), *np.zeros((4, n)), np.empty((n, num_hidden)),
-            np.empty(inputs.size))
+            rng.normal(size=n * n), *np.ones((4, n)), np.eye(n),  # Λ, K_P, K_I, K, (S̄ᵀB)⁻¹
+            1e-3, 0.01, 0.05, True,  # h, Γ, φ, adapt
+            *np.zeros((4, n)), np.empty((n, num_hidden)), np.empty(inputs.size))
     rannc_step(*args)
     samples = []
     for _ in range(repeats):

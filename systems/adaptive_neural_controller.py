@@ -44,30 +44,18 @@ class NetworkWeights:
 
     @staticmethod
     def from_flat(vector, num_networks, num_hidden, num_inputs):
-        K, H, I = num_networks, num_hidden, num_inputs
-        a, b = K * H * I, K * H * (I + 1)
-        return NetworkWeights(vector[:a].reshape(K, H, I), vector[a:b].reshape(K, H),
-                              vector[b:b + K * H].reshape(K, H), vector[b + K * H:])
+        """The weights of a flat vector (views into it, `weight_views`)."""
+        return NetworkWeights(*weight_views(vector, num_networks, num_hidden, num_inputs))
 
 
-def network_forward(weights, x):
-    """ĥ (K,) and the hidden activations h = tanh(W_ih x + θ_h) (K, N_h)."""
-    K, H, _ = weights.W_ih.shape
-    out, hidden = np.empty(K), np.empty((K, H))
-    _forward(weights.W_ih, weights.theta_h, weights.w_ho, weights.theta_o,
-             np.asarray(x, dtype=float), out, hidden)
-    return out, hidden
-
-
-def adapt_weights(weights, hidden, x, r, gamma, h):
-    """One explicit-Euler step of Eq. 28, θ ← θ − h Γ r_k ∂ĥ_k/∂θ, in place.
-
-    ∂f_k/∂θ_o = 1, ∂f_k/∂w_ho,j = h_j, ∂f_k/∂θ_h,j = w_ho,j (1 − h_j²),
-    ∂f_k/∂W_ih,ji = w_ho,j (1 − h_j²) x_i, all at the weights before the step.
-    `gamma` is Γ (one gain for all weights).
-    """
-    _adapt(weights.W_ih, weights.theta_h, weights.w_ho, weights.theta_o, hidden,
-           np.asarray(x, dtype=float), h * gamma * np.asarray(r, dtype=float))
+@njit(cache=True)
+def weight_views(vector, num_networks, num_hidden, num_inputs):
+    """(W_ih, θ_h, w_ho, θ_o), views into the flat weight vector of
+    `NetworkWeights.flat`: W_ih row-major, then θ_h, w_ho, θ_o."""
+    K, H, I = num_networks, num_hidden, num_inputs
+    a, b = K * H * I, K * H * (I + 1)
+    return (vector[:a].reshape((K, H, I)), vector[a:b].reshape((K, H)),
+            vector[b:b + K * H].reshape((K, H)), vector[b + K * H:])
 
 
 IDENTITY, COSINE, SINE = 0, 1, 2  # what a network input applies to its source
@@ -209,7 +197,9 @@ _VECTORISE = {"reassoc", "contract"}
 
 
 @njit(cache=True, fastmath=_VECTORISE)
-def _forward(W_ih, theta_h, w_ho, theta_o, x, out, hidden):
+def network_forward_into(W_ih, theta_h, w_ho, theta_o, x, out, hidden):
+    """ĥ (K,) into out and the hidden activations h = tanh(W_ih x + θ_h)
+    (K, N_h) into hidden."""
     K, H, I = W_ih.shape
     for k in range(K):
         for j in range(H):
@@ -226,7 +216,14 @@ def _forward(W_ih, theta_h, w_ho, theta_o, x, out, hidden):
 
 
 @njit(cache=True, fastmath=_VECTORISE)
-def _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
+def adapt_weights_into(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
+    """One explicit-Euler step of Eq. 28, θ ← θ − h Γ r_k ∂ĥ_k/∂θ, in place,
+    with step = h Γ r (K,) (one gain Γ for all weights):
+
+    ∂f_k/∂θ_o = 1, ∂f_k/∂w_ho,j = h_j, ∂f_k/∂θ_h,j = w_ho,j (1 − h_j²),
+    ∂f_k/∂W_ih,ji = w_ho,j (1 − h_j²) x_i, all at the weights before the step
+    (hidden: the activations of `network_forward_into` at x).
+    """
     K, H, I = W_ih.shape
     for k in range(K):
         theta_o[k] -= step[k]
@@ -240,18 +237,21 @@ def _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
 
 @njit(cache=True)
 def rannc_step(weights, state, input_source, input_scale, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J_E,
-               gains, params, integral, tau, h_nn, r, hidden, x_in):
+               Lambda, K_P, K_I, K_robust, input_matrix_inverse, h, gamma, boundary_layer, adapt,
+               integral, tau, h_nn, r, hidden, x_in):
     """One control step of RANNC (Eqs. 21–28), everything in place.
 
     Args:
         weights: the K networks' weights, flat as `NetworkWeights.flat` (updated
-            by Eq. 28 when params[3] ≠ 0).
+            by Eq. 28 when adapt and h > 0).
         state: plant state [ζ; ζ̇] (2 nζ).
         input_source, input_scale: the networks' `NetworkInputs`.
         x_E, xd_E, x_Ed, xd_Ed, xdd_Ed: extended task and its desired values (n
             each); J_E (n n, row-major).
-        gains: rows Λ, K_P, K_I, K, and (S̄ᵀB)⁻¹ below them ((4 + n), n).
-        params: [h (s), Γ, φ (boundary layer), adapt (0/1)].
+        Lambda, K_P, K_I, K_robust: the diagonal gains Λ, K_P, K_I, K (n each);
+        input_matrix_inverse: (S̄ᵀB)⁻¹ (n, n).
+        h: control period (s; 0: neither ∫r nor the weights advance); gamma: Γ;
+        boundary_layer: φ (0: sgn); adapt: Eq. 28 on or off.
         integral: ∫r dt (n), advanced by h r; tau: τ (n); h_nn: ĥ_NN (n);
         r: filtered error (n); hidden: scratch (n, N_h); x_in: scratch (N_in).
     """
@@ -261,25 +261,20 @@ def rannc_step(weights, state, input_source, input_scale, x_E, xd_E, x_Ed, xd_Ed
     fill_network_inputs(state, x_Ed, xd_Ed, xdd_Ed, input_source, input_scale, x_in)
     for a in range(n):
         # r = ẋ_E − ẋ_r, ẋ_r = ẋ_Ed − Λ (x_E − x_Ed)
-        r[a] = xd_E[a] - (xd_Ed[a] - gains[0, a] * (x_E[a] - x_Ed[a]))
-    a1, a2 = n * H * I, n * H * (I + 1)
-    W_ih = weights[:a1].reshape((n, H, I))
-    theta_h = weights[a1:a2].reshape((n, H))
-    w_ho = weights[a2:a2 + n * H].reshape((n, H))
-    theta_o = weights[a2 + n * H:]
-    _forward(W_ih, theta_h, w_ho, theta_o, x_in, h_nn, hidden)
-    force = rannc_task_force(h_nn, r, integral, gains[1], gains[2], gains[3], params[2])
+        r[a] = xd_E[a] - (xd_Ed[a] - Lambda[a] * (x_E[a] - x_Ed[a]))
+    W_ih, theta_h, w_ho, theta_o = weight_views(weights, n, H, I)
+    network_forward_into(W_ih, theta_h, w_ho, theta_o, x_in, h_nn, hidden)
+    force = rannc_task_force(h_nn, r, integral, K_P, K_I, K_robust, boundary_layer)
     for a in range(n):  # τ = (S̄ᵀB)⁻¹ J_Eᵀ F
         s = 0.0
         for b in range(n):
             g = 0.0
             for c in range(n):
                 g += J_E[c * n + b] * force[c]
-            s += gains[4 + a, b] * g
+            s += input_matrix_inverse[a, b] * g
         tau[a] = s
-    h = params[0]
-    if params[3] != 0.0 and h > 0.0:
-        _adapt(W_ih, theta_h, w_ho, theta_o, hidden, x_in, h * params[1] * r)
+    if adapt and h > 0.0:
+        adapt_weights_into(W_ih, theta_h, w_ho, theta_o, hidden, x_in, h * gamma * r)
     for a in range(n):
         integral[a] += h * r[a]
 
@@ -333,14 +328,15 @@ class AdaptiveNeuralController(LeafSystem):
         self._inputs = inputs
         num_inputs = inputs.size
         self._x_in = np.empty(num_inputs)  # scratch
-        # Rows Λ, K_P, K_I, K and (S̄ᵀB)⁻¹ (identity by default: the reference robot).
-        B_inv = np.eye(n) if input_matrix_inverse is None else np.asarray(
-            input_matrix_inverse, float)
-        self._gains = np.vstack([np.asarray(g, float).reshape(1, n) for g in
-                                 (Lambda, K_P, K_I, K_robust)] + [B_inv.reshape(n, n)])
-        self._params = np.array([control_period, gamma, boundary_layer, float(bool(adapt))])
-        self._initial_params = self._params.copy()
-        self._initial_params[0] = 0.0  # the first sample: no integration, no adaptation
+        self._Lambda, self._K_P, self._K_I, self._K_robust = (
+            np.asarray(g, float).reshape(n).copy() for g in (Lambda, K_P, K_I, K_robust))
+        # (S̄ᵀB)⁻¹, the identity by default (the reference robot).
+        self._B_inv = np.eye(n) if input_matrix_inverse is None else np.ascontiguousarray(
+            input_matrix_inverse, float).reshape(n, n)
+        self._control_period = float(control_period)
+        self._gamma = float(gamma)
+        self._boundary_layer = float(boundary_layer)
+        self._adapt = bool(adapt)
         self._hidden = np.empty((n, num_hidden))  # scratch
 
         # [ζ; ζ̇]: the mobile plant has as many velocities as positions.
@@ -357,25 +353,24 @@ class AdaptiveNeuralController(LeafSystem):
         self._r_index = self.DeclareDiscreteState(n)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
-        # The same update on request (CalcForcedDiscreteVariableUpdate), for tests and timing.
-        self.DeclareForcedDiscreteUpdateEvent(self._update)
         self.DeclareStateOutputPort("actuation", self._tau_index)
         self.DeclareStateOutputPort("network_output", self._h_index)
         self.DeclareStateOutputPort("filtered_error", self._r_index)
 
     def _initialize(self, context, discrete_state):
-        self._step(context, discrete_state, self._initial_params)
+        self._step(context, discrete_state, 0.0)  # the first sample: no ∫r, no adaptation
 
     def _update(self, context, discrete_state):
-        self._step(context, discrete_state, self._params)
+        self._step(context, discrete_state, self._control_period)
 
-    def _step(self, context, discrete_state, params):
+    def _step(self, context, discrete_state, h):
         # discrete_state starts as a copy of the current state: the kernel
         # updates it in place (views), without copying 30 000 weights again.
         rannc_step(discrete_state.get_mutable_value(self._weights_index),
                    self._state_port.Eval(context), self._inputs.source, self._inputs.scale,
                    *(p.Eval(context) for p in self._task_ports), self._J_E_port.Eval(context),
-                   self._gains, params,
+                   self._Lambda, self._K_P, self._K_I, self._K_robust, self._B_inv,
+                   h, self._gamma, self._boundary_layer, self._adapt,
                    discrete_state.get_mutable_value(self._integral_index),
                    discrete_state.get_mutable_value(self._tau_index),
                    discrete_state.get_mutable_value(self._h_index),

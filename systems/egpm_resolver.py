@@ -40,7 +40,7 @@ projected onto the new null space, Z_prev (I − J^† J), which two
 Newton–Schulz steps give to round-off (`transport_null_basis`; 0.9 µs
 against 8 µs for the two LAPACK SVDs). The SVD is used by the raw option, by
 the first assignment and as the fallback if the iteration does not converge.
-The tests check the kernel against `procrustes_align` on the SVD basis.
+The tests check the kernel against a numpy Procrustes alignment of the SVD basis.
 
 Integration (ours): x_s and x_sd by the trapezoidal rule over the control
 period h, from x_s(0) = x_sd(0) = 0; ẍ_sd from the backward difference
@@ -65,9 +65,9 @@ adds a term for that case, which it does not use).
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
 
+from systems.cached_outputs import DeclareCachedOutputs
 from systems.small_linalg import damped_right_pinv, matmul_into
 
 NULL_SPACE_CONTINUITY = ("procrustes", "raw_svd")
@@ -78,17 +78,7 @@ _SAMPLE_TOL = 1e-6
 
 
 # --------------------------------------------------------------------------------------
-# Plain functions (numpy; used by the tests, the first assignment and as references)
-
-def svd_null_blocks(J, block_sizes):
-    """The paper's J_si: consecutive rows of [v_{m+1} … v_n]ᵀ from numpy's SVD.
-
-    Returns a list of (m_si, n) arrays."""
-    J = np.asarray(J, dtype=float)
-    m = J.shape[0]
-    Z = np.linalg.svd(J)[2][m:]
-    return split_blocks(Z, block_sizes)
-
+# Plain functions (numpy; the first assignment)
 
 def split_blocks(Z, block_sizes):
     """Rows of the null basis Z ((n − m), n) as the per-task blocks J_si."""
@@ -97,14 +87,6 @@ def split_blocks(Z, block_sizes):
         raise ValueError(f"block sizes {list(block_sizes)} sum to {offsets[-1]}, "
                          f"the null space has dimension {Z.shape[0]}")
     return [Z[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
-
-
-def procrustes_align(Z_new, Z_prev):
-    """R Z_new with R orthogonal minimising ||R Z_new − Z_prev||_F: the polar
-    factor of Z_prev Z_newᵀ. Rows of Z_new: an orthonormal basis of the new
-    null space; the result is another orthonormal basis of the same space."""
-    U, _, Wt = np.linalg.svd(Z_prev @ Z_new.T)
-    return (U @ Wt) @ Z_new
 
 
 def deterministic_null_basis(J, block_sizes, directions=None, rel_tol=1e-6):
@@ -166,16 +148,23 @@ def deterministic_null_basis(J, block_sizes, directions=None, rel_tol=1e-6):
     return np.array(rows)
 
 
-def extended_jacobian(J, Z):
-    """J_E = [J; Z] and J_E^† = [J^†, Zᵀ] (numpy pseudo-inverse)."""
-    return np.vstack([J, Z]), np.hstack([np.linalg.pinv(J), Z.T])
-
-
 # --------------------------------------------------------------------------------------
 # The per-step kernel
 
+@njit(cache=True)
+def held_offsets(n):
+    """Where each part of the resolver's held vector starts, for n reduced
+    speeds: (x_E, ẋ_E, x_Ed, ẋ_Ed, ẍ_Ed, J_E, J_E^†, size). Entry 0 is the
+    sample time t_k, entry 1 the initialised flag; the five vectors have n
+    entries, the two matrices n² (row-major)."""
+    x_E = 2
+    J_E = x_E + 5 * n
+    J_E_pinv = J_E + n * n
+    return x_E, x_E + n, x_E + 2 * n, x_E + 3 * n, x_E + 4 * n, J_E, J_E_pinv, J_E_pinv + n * n
+
+
 class HeldLayout:
-    """Layout of the resolver's discrete state vector (one group):
+    """Layout of the resolver's discrete state vector (one group, `held_offsets`):
 
     [t_k, initialised, x_E, ẋ_E, x_Ed, ẋ_Ed, ẍ_Ed (n each), J_E, J_E^† (n² each,
     row-major)]; the null basis is J_E's rows m..n, x_s = x_E[m:], etc.
@@ -183,13 +172,12 @@ class HeldLayout:
 
     def __init__(self, n, m):
         self.n, self.m = n, m
-        self.size = 2 + 5 * n + 2 * n * n
-        names = ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed")
-        self.slices = {name: slice(2 + i * n, 2 + (i + 1) * n) for i, name in enumerate(names)}
-        j0 = 2 + 5 * n
-        self.slices["J_E"] = slice(j0, j0 + n * n)
-        self.slices["J_E_pinv"] = slice(j0 + n * n, j0 + 2 * n * n)
-        self.slices["null_basis"] = slice(j0 + m * n, j0 + n * n)
+        *starts, self.size = held_offsets(n)
+        names = ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv")
+        ends = [*starts[1:], self.size]
+        self.slices = {name: slice(a, b) for name, a, b in zip(names, starts, ends)}
+        J_E = starts[5]
+        self.slices["null_basis"] = slice(J_E + m * n, J_E + n * n)
 
     def unpack(self, held):
         """Dict of the named outputs (views), matrices reshaped."""
@@ -306,9 +294,7 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, T_f, al
     """
     m, n = J.shape
     p = n - m
-    x_E, xd_E, x_Ed, xd_Ed, xdd_Ed = 2, 2 + n, 2 + 2 * n, 2 + 3 * n, 2 + 4 * n
-    JE = 2 + 5 * n
-    JEp = JE + n * n
+    x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, JE, JEp, _ = held_offsets(n)
     Z = np.empty((p, n))
     J_pinv = np.empty((n, m))
     keep, gain = T_f / (T_f + h), h / (T_f + h)  # 0 and 1 exactly for T_f = 0
@@ -532,32 +518,20 @@ class EgpmResolver(LeafSystem):
         self._qs_port = self.DeclareVectorInputPort("self_motion_velocities", self.num_tasks * n)
         self._grad_port = self.DeclareVectorInputPort("objective_gradients", self.num_tasks * n)
         self._held_index = self.DeclareDiscreteState(BasicVector(np.zeros(self._layout.size)))
-        self._cache = self.DeclareCacheEntry(
-            "sample", ValueProducer(allocate=AbstractValue.Make(np.zeros(0)).Clone,
-                                    calc=self._calc_sample),
-            {self.all_input_ports_ticket(), self.time_ticket(), self.xd_ticket()})
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         # Offset 0, as every controller here: sample times k·h are then the same
         # doubles in every system (an offset h gives h + k·h, an ulp away from
         # (k + 1)·h: a tiny extra integrator step every few periods).
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
-        # The same update on request (CalcForcedDiscreteVariableUpdate), for tests and timing.
-        self.DeclareForcedDiscreteUpdateEvent(self._update)
-        for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv",
-                     "null_basis"):
-            s = self._layout.slices[name]
-            self.DeclareVectorOutputPort(name, s.stop - s.start, self._output(s),
-                                         {self._cache.ticket()})
+        self._cache = DeclareCachedOutputs(
+            self, "sample", self._calc_sample,
+            {self.all_input_ports_ticket(), self.time_ticket(), self.xd_ticket()},
+            [(name, s.stop - s.start, s) for name, s in self._layout.slices.items()])
 
     @property
     def layout(self):
         """The `HeldLayout` of the discrete state (to read a logged state)."""
         return self._layout
-
-    def _output(self, s):
-        def calc(context, output):
-            output.set_value(self._cache.Eval(context)[s])
-        return calc
 
     def _calc_sample(self, context, abstract_value):
         held = context.get_discrete_state(self._held_index).value()
@@ -579,5 +553,5 @@ class EgpmResolver(LeafSystem):
         else:
             abstract_value.set_value(self._resolution.step(held, t, zeta, qdot, *args, qdot_s))
 
-    def _update(self, context, discrete_state, event=None):
+    def _update(self, context, discrete_state):
         discrete_state.set_value(self._held_index, self._cache.Eval(context))

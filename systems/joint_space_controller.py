@@ -17,7 +17,7 @@ in static equilibrium. Torques are saturated at the actuators' effort limits.
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from numba import njit
@@ -47,18 +47,12 @@ class DriveAndSwing:
     arm_frequency: float = 0.2
 
 
-def profile_array(profile):
-    """The profile as the kernel's parameter array: [t_on, T_up, t_off,
-    T_down, v_d, ω_d, f, a1, a2, a3]."""
-    p = profile
-    return np.array([p.start_time, p.ramp_time, p.stop_time, p.stop_ramp_time,
-                     p.forward_speed, p.yaw_rate, p.arm_frequency, *p.arm_amplitude], dtype=float)
-
-
 @njit(cache=True)
-def smooth_window(t, p):
-    """(s, ṡ): the C¹ window at time t (s) for a profile array p."""
-    t_on, t_up, t_off, t_down = p[0], p[1], p[2], p[3]
+def smooth_window(t, start_time, ramp_time, stop_time, stop_ramp_time):
+    """(s, ṡ): the C¹ window at time t (s): 0 before t_on = start_time, a
+    raised-cosine ramp up over ramp_time, 1, a ramp down from t_off = stop_time
+    over stop_ramp_time, 0 after."""
+    t_on, t_up, t_off, t_down = start_time, ramp_time, stop_time, stop_ramp_time
     if t <= t_on or t >= t_off + t_down:
         return 0.0, 0.0
     if t < t_on + t_up:
@@ -76,57 +70,52 @@ def smooth_window(t, p):
 
 
 @njit(cache=True)
-def drive_and_swing_reference(t, p, r, b, wheel_rates, q_d, qd_d):
-    """Desired [φ̇_L, φ̇_R] (rad/s), arm q_d (rad) and q̇_d (rad/s) at time t."""
-    s, sd = smooth_window(t, p)
-    v, w = s * p[4], s * p[5]
+def drive_and_swing_reference(t, start_time, ramp_time, stop_time, stop_ramp_time,
+                              forward_speed, yaw_rate, arm_amplitude, arm_frequency, r, b,
+                              wheel_rates, q_d, qd_d):
+    """Desired [φ̇_L, φ̇_R] (rad/s), arm q_d (rad) and q̇_d (rad/s) at time t
+    for the `DriveAndSwing` profile of these fields (arm_amplitude (3,));
+    r, b: wheel radius and half track (m)."""
+    s, sd = smooth_window(t, start_time, ramp_time, stop_time, stop_ramp_time)
+    v, w = s * forward_speed, s * yaw_rate
     wheel_rates[0] = (v - b * w) / r
     wheel_rates[1] = (v + b * w) / r
-    omega = 2.0 * math.pi * p[6]
-    phase = omega * (t - p[0])
+    omega = 2.0 * math.pi * arm_frequency
+    phase = omega * (t - start_time)
     sn, cs = math.sin(phase), math.cos(phase)
     for i in range(3):
-        a = p[7 + i]
+        a = arm_amplitude[i]
         q_d[i] = s * a * sn
         qd_d[i] = a * (sd * sn + s * omega * cs)
 
 
 @njit(cache=True)
-def joint_space_control(t, x, gravity, p, gains, limits, r, b, tau, error):
+def joint_space_control(t, x, gravity, start_time, ramp_time, stop_time, stop_ramp_time,
+                        forward_speed, yaw_rate, arm_amplitude, arm_frequency, K_w, K_P, K_D,
+                        effort_limit, r, b, tau, error):
     """τ (5) and arm error q_a − q_d (3) into tau and error.
 
     Args:
         x: plant state [ζ; ζ̇] (16); gravity: τ_g(ζ) (8).
-        p: profile array (see profile_array); gains: [K_w, K_P (3), K_D (3)];
-        limits: effort limits (5).
+        start_time … arm_frequency: the `DriveAndSwing` profile (arm_amplitude (3,));
+        K_w: wheel gain; K_P, K_D: arm gains (3 each); effort_limit (5);
+        r, b: wheel radius and half track (m).
     """
     n = 8
     wheel_rates = np.empty(2)
     q_d = np.empty(3)
     qd_d = np.empty(3)
-    drive_and_swing_reference(t, p, r, b, wheel_rates, q_d, qd_d)
+    drive_and_swing_reference(t, start_time, ramp_time, stop_time, stop_ramp_time,
+                              forward_speed, yaw_rate, arm_amplitude, arm_frequency, r, b,
+                              wheel_rates, q_d, qd_d)
     for i in range(2):
-        tau[i] = gains[0] * (wheel_rates[i] - x[n + 3 + i])
+        tau[i] = K_w * (wheel_rates[i] - x[n + 3 + i])
     for i in range(3):
         e = x[5 + i] - q_d[i]
         error[i] = e
-        tau[2 + i] = -gravity[5 + i] - gains[1 + i] * e + gains[4 + i] * (qd_d[i] - x[n + 5 + i])
+        tau[2 + i] = -gravity[5 + i] - K_P[i] * e + K_D[i] * (qd_d[i] - x[n + 5 + i])
     for i in range(5):
-        tau[i] = min(max(tau[i], -limits[i]), limits[i])
-
-
-def wheel_rate_reference(t, profile, r, b):
-    """Desired [φ̇_L, φ̇_R] (rad/s) at time t."""
-    out = np.empty(2)
-    drive_and_swing_reference(t, profile_array(profile), r, b, out, np.empty(3), np.empty(3))
-    return out
-
-
-def arm_reference(t, profile):
-    """(q_d, q̇_d) of the arm (rad, rad/s) at time t."""
-    q_d, qd_d = np.empty(3), np.empty(3)
-    drive_and_swing_reference(t, profile_array(profile), 1.0, 1.0, np.empty(2), q_d, qd_d)
-    return q_d, qd_d
+        tau[i] = min(max(tau[i], -effort_limit[i]), effort_limit[i])
 
 
 class MobileJointSpaceController(LeafSystem):
@@ -160,15 +149,20 @@ class MobileJointSpaceController(LeafSystem):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
-        self._profile = profile
-        self._p = profile_array(profile)
+        # The profile with the kernels' types (floats, the amplitudes an array).
+        self._profile = DriveAndSwing(
+            **{f.name: float(getattr(profile, f.name)) for f in fields(DriveAndSwing)
+               if f.name != "arm_amplitude"},
+            arm_amplitude=np.asarray(profile.arm_amplitude, dtype=float))
         self._r, self._b = float(params.wheel_radius), float(params.half_track)
-        self._gains = np.array([float(wheel_gain), *np.asarray(arm_kp, float),
-                                *np.asarray(arm_kd, float)])
-        if self._gains.shape != (7,):
+        self._K_w = float(wheel_gain)
+        self._K_P, self._K_D = np.asarray(arm_kp, float), np.asarray(arm_kd, float)
+        if self._K_P.shape != (3,) or self._K_D.shape != (3,):
             raise ValueError("arm_kp and arm_kd must have 3 entries each")
-        self._limit = np.array([plant.get_joint_actuator(i).effort_limit()
-                                for i in plant.GetJointActuatorIndices()])
+        if self._profile.arm_amplitude.shape != (3,):
+            raise ValueError("profile.arm_amplitude must have 3 entries")
+        self._effort_limit = np.array([plant.get_joint_actuator(i).effort_limit()
+                                       for i in plant.GetJointActuatorIndices()])
         n = NUM_POSITIONS
         self._n = n
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
@@ -186,8 +180,12 @@ class MobileJointSpaceController(LeafSystem):
         """(τ (5), q_a − q_d (3)) at time t and plant state x."""
         self._plant.SetPositions(self._plant_context, x[:NUM_POSITIONS])
         tau, error = np.empty(5), np.empty(3)
+        p = self._profile
         joint_space_control(t, x, self._plant.CalcGravityGeneralizedForces(self._plant_context),
-                            self._p, self._gains, self._limit, self._r, self._b, tau, error)
+                            p.start_time, p.ramp_time, p.stop_time, p.stop_ramp_time,
+                            p.forward_speed, p.yaw_rate, p.arm_amplitude, p.arm_frequency,
+                            self._K_w, self._K_P, self._K_D, self._effort_limit, self._r,
+                            self._b, tau, error)
         return tau, error
 
     def _update(self, context, discrete_state):

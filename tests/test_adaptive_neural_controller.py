@@ -5,10 +5,11 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
-                                                NetworkWeights, adapt_weights,
-                                                discrete_loop_margin, effective_gains,
-                                                fill_network_inputs, network_forward,
+                                                NetworkWeights, discrete_loop_margin,
+                                                effective_gains, fill_network_inputs,
                                                 rannc_task_force, robust_term)
+
+from kernel_references import adapt_weights, network_forward
 
 rng = np.random.default_rng(11)
 K, H, I = 5, 7, 28
@@ -124,8 +125,7 @@ def test_a_control_step_is_the_papers_laws_in_order():
     context, v = fixed_inputs(controller)
     integral = rng.normal(size=5)
     context.SetDiscreteState(1, integral)
-    state = controller.AllocateDiscreteVariables()
-    controller.CalcForcedDiscreteVariableUpdate(context, state)
+    state = controller.EvalUniquePeriodicDiscreteUpdate(context)
 
     weights = NetworkWeights.from_flat(context.get_discrete_state(0).value().copy(), 5, 200, 28)
     r = v["xdot_E"] - (v["xdot_Ed"] - 2.0 * (v["x_E"] - v["x_Ed"]))

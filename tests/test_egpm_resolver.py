@@ -12,14 +12,15 @@ from scipy.linalg import orthogonal_procrustes
 from scipy.stats import ortho_group
 
 from systems.egpm_resolver import (EgpmResolution, EgpmResolver, HeldLayout,
-                                   deterministic_null_basis, egpm_step, extended_jacobian,
-                                   procrustes_align, split_blocks, svd_null_blocks,
+                                   deterministic_null_basis, egpm_step, split_blocks,
                                    transport_null_basis)
 from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
 from systems.planar_arm import PlanarTaskKinematics
 from systems.secondary_objectives import (ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
                                           build_objectives)
 from systems.task_trajectories import TaskReferences, TaskTrajectories
+
+from kernel_references import extended_jacobian, procrustes_align, svd_null_blocks
 
 rng = np.random.default_rng(11)
 LENGTHS = [0.5, 0.4, 0.35, 0.3, 0.2]

@@ -15,10 +15,10 @@ from diagrams.mobile import BuildMobileOpenLoopDiagram, plot_mobile_open_loop
 from diagrams.run import KINDS, run_scenario
 from diagrams.scenario_io import ScenarioError, load_scenario, scenario_path
 from diagrams.simulate import load_results, simulate
-from systems.joint_space_controller import (DriveAndSwing, MobileJointSpaceController,
-                                            arm_reference, profile_array, smooth_window,
-                                            wheel_rate_reference)
+from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
 from systems.mobile_manipulator import MakeMobileManipulatorPlant
+
+from kernel_references import arm_reference, wheel_rate_reference, window
 
 SCHEMAS = {k: v.schema for k, v in KINDS.items()}
 R, B, MASS, G = 0.10, 0.25, 51.0, 9.81
@@ -43,14 +43,13 @@ def test_controller_reference_is_smooth_and_holds_the_robot_at_rest():
     profile = DriveAndSwing(start_time=1.0, ramp_time=0.5, stop_time=2.0, stop_ramp_time=0.4,
                             forward_speed=0.5, yaw_rate=0.4, arm_amplitude=[0.8, 0.4, -0.6],
                             arm_frequency=0.7)
-    p = profile_array(profile)
     h = 1e-6
     for t in np.linspace(0.0, 3.0, 61):
-        s, sd = smooth_window(t, p)
+        s, sd = window(t, profile)
         assert 0.0 <= s <= 1.0
         # C¹: ṡ is the derivative everywhere, also across the ramps' ends
         # (where s̈ jumps, so the central difference is only O(h) there).
-        assert sd == pytest.approx((smooth_window(t + h, p)[0] - smooth_window(t - h, p)[0]) / (2 * h),
+        assert sd == pytest.approx((window(t + h, profile)[0] - window(t - h, profile)[0]) / (2 * h),
                                    abs=1e-4)
         q_d, qd_d = arm_reference(t, profile)
         fd = (arm_reference(t + h, profile)[0] - arm_reference(t - h, profile)[0]) / (2 * h)
