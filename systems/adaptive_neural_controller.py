@@ -179,15 +179,23 @@ def discrete_loop_margin(J_E, M_bar, gains, h):
 def robust_term(r, boundary_layer):
     """sgn(r) as in the paper (boundary_layer = 0), or the saturation r/φ
     clipped to ±1 within a boundary layer φ > 0."""
-    if boundary_layer > 0.0:
-        return np.minimum(np.maximum(r / boundary_layer, -1.0), 1.0)
-    return np.sign(r)
+    out = np.empty(r.shape[0])
+    for a in range(r.shape[0]):
+        if boundary_layer > 0.0:
+            out[a] = min(max(r[a] / boundary_layer, -1.0), 1.0)
+        else:
+            out[a] = np.sign(r[a])
+    return out
 
 
 @njit(cache=True)
 def rannc_task_force(h_nn, r, integral_r, K_P, K_I, K_robust, boundary_layer):
     """The bracket of Eq. 21: ĥ_NN − K_I ∫r − K_P r − K sgn(r) (diagonal gains)."""
-    return h_nn - K_I * integral_r - K_P * r - K_robust * robust_term(r, boundary_layer)
+    robust = robust_term(r, boundary_layer)
+    force = np.empty(r.shape[0])
+    for a in range(r.shape[0]):
+        force[a] = h_nn[a] - K_I[a] * integral_r[a] - K_P[a] * r[a] - K_robust[a] * robust[a]
+    return force
 
 
 # Compiled passes over the K·N_h·N_in weights (28 000 for the paper's networks):

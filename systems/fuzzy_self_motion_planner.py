@@ -98,9 +98,12 @@ def tip_over_margin(support_forces):
 def rule_activations(u):
     """Firing strength μ_l(u_i) of the five rules for each task (n_s, 5):
     triangle memberships of the input sets, u clipped to [0, 1]."""
-    u = np.minimum(np.maximum(u, 0.0), 1.0)
-    return np.maximum(0.0, 1.0 - np.abs(u.reshape(-1, 1) - INPUT_CENTRES.reshape(1, -1))
-                      / INPUT_HALF_WIDTH)
+    mu = np.empty((u.shape[0], INPUT_CENTRES.shape[0]))
+    for i in range(u.shape[0]):
+        ui = min(max(u[i], 0.0), 1.0)
+        for l in range(INPUT_CENTRES.shape[0]):
+            mu[i, l] = max(1.0 - abs(ui - INPUT_CENTRES[l]) / INPUT_HALF_WIDTH, 0.0)
+    return mu
 
 
 @njit(cache=True)
@@ -121,31 +124,46 @@ def plan_self_motion(u, gradients, qdot, qdot_min, qdot_max, weights, along_grad
         row i; qdot_s (n_s, n): q̇_si = k_si ∘ ∂w_i/∂q (rad/s);
         mu (n_s, 5): rule activations.
     """
-    mu = rule_activations(u)
-    fraction = (mu @ RULE_CONSEQUENTS) / mu.sum(axis=1)  # defuzzified f_i = k / k_M
-    share = (weights / weights.sum()).reshape(-1, 1)
-    up = np.maximum(qdot_max - qdot, 0.0).reshape(1, -1)
-    down = np.maximum(qdot - qdot_min, 0.0).reshape(1, -1)
-    sign = np.sign(gradients)
-    headroom = share * np.where(sign > 0.0, up, np.where(sign < 0.0, down, 0.0))
-    magnitude = np.abs(gradients)
-    k_max = headroom / np.where(magnitude > 0.0, magnitude, 1.0)  # 0 where ∂w/∂q_j = 0
-    if not along_gradient:
-        f = fraction.reshape(-1, 1)
-        return f * k_max, f * headroom * sign, mu
     n_s, n = gradients.shape
+    mu = rule_activations(u)
+    total = 0.0
+    for i in range(n_s):
+        total += weights[i]
     k = np.zeros((n_s, n))
     qdot_s = np.zeros((n_s, n))
+    headroom = np.empty(n)  # (a_si/Σa) headroom_ij of task i
+    k_max = np.empty(n)  # k_sijM of task i
     for i in range(n_s):
+        rules, strength = 0.0, 0.0
+        for l in range(mu.shape[1]):
+            rules += mu[i, l] * RULE_CONSEQUENTS[l]
+            strength += mu[i, l]
+        fraction = rules / strength  # defuzzified f_i = k / k_M
+        share = weights[i] / total
+        for j in range(n):
+            g = gradients[i, j]
+            if g > 0.0:
+                room = max(qdot_max[j] - qdot[j], 0.0)
+            elif g < 0.0:
+                room = max(qdot[j] - qdot_min[j], 0.0)
+            else:
+                room = 0.0
+            headroom[j] = share * room
+            k_max[j] = headroom[j] / (abs(g) if abs(g) > 0.0 else 1.0)  # 0 where ∂w/∂q_j = 0
+        if not along_gradient:
+            for j in range(n):
+                k[i, j] = fraction * k_max[j]
+                qdot_s[i, j] = fraction * headroom[j] * np.sign(gradients[i, j])
+            continue
         binding = -1  # j* = argmin over ∂w_i/∂q_j ≠ 0 of k_sijM (first on ties)
         for j in range(n):
-            if magnitude[i, j] > 0.0 and (binding < 0 or k_max[i, j] < k_max[i, binding]):
+            if abs(gradients[i, j]) > 0.0 and (binding < 0 or k_max[j] < k_max[binding]):
                 binding = j
         if binding >= 0:
-            k[i, :] = fraction[i] * k_max[i, binding]
-            scale = fraction[i] * headroom[i, binding]
+            scale = fraction * headroom[binding]
             for j in range(n):
-                qdot_s[i, j] = scale * (gradients[i, j] / magnitude[i, binding])
+                k[i, j] = fraction * k_max[binding]
+                qdot_s[i, j] = scale * (gradients[i, j] / abs(gradients[i, binding]))
     return k, qdot_s, mu
 
 
