@@ -68,7 +68,7 @@ from numba import njit
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from systems.cached_outputs import DeclareCachedOutputs
-from systems.small_linalg import damped_right_pinv, matmul_into
+from systems.small_linalg import damped_right_pinv, matmul_into, pinv_from_svd
 
 NULL_SPACE_CONTINUITY = ("procrustes", "raw_svd")
 
@@ -194,14 +194,7 @@ def svd_null_basis_and_pinv(J, Z, J_pinv):
     """Z ← rows m..n of Vᵀ (full SVD of J), J_pinv ← J^† from the same SVD."""
     m, n = J.shape
     U, s, Vt = np.linalg.svd(J)
-    tol = max(m, n) * 2.220446049250313e-16 * s[0]
-    for a in range(n):
-        for b in range(m):
-            v = 0.0
-            for k in range(m):
-                if s[k] > tol:
-                    v += Vt[k, a] * U[b, k] / s[k]
-            J_pinv[a, b] = v
+    pinv_from_svd(U, s, Vt, max(m, n) * 2.220446049250313e-16 * s[0], J_pinv)
     for r in range(n - m):
         for a in range(n):
             Z[r, a] = Vt[m + r, a]

@@ -81,7 +81,8 @@ def damped_right_pinv(A, damping_sq, out):
 
     With λ = 0 and A of full row rank this is the Moore–Penrose
     pseudo-inverse A^†. When A Aᵀ + λ² I is singular (A rank-deficient and
-    λ = 0) it falls back to the SVD pseudo-inverse, which is A^† in every case.
+    λ = 0) it falls back to the SVD pseudo-inverse (`svd_pinv_into`), which
+    is A^† in every case.
     """
     m, n = A.shape
     G = np.empty((m, m))
@@ -94,7 +95,71 @@ def damped_right_pinv(A, damping_sq, out):
             for j in range(m):
                 out[i, j] = X[j, i]
     else:
-        out[:, :] = np.linalg.pinv(np.ascontiguousarray(A))
+        svd_pinv_into(A, out)
+
+
+@njit(cache=True)
+def svd_pinv_into(A, out, rcond=1e-15):
+    """out (n, m) = A^† for A (m, n), from the SVD Aᵀ = U Σ Vᵀ by one-sided
+    Jacobi rotations (Hestenes): the columns of W = Aᵀ V are made orthogonal,
+    W = U Σ, and A^† = U Σ⁻¹ Vᵀ over the σ_j = |w_j| > rcond σ_max (numpy's
+    cut-off). Loops only: LAPACK's SVD would cost seconds of numba
+    compilation in every kernel that calls this rarely taken fallback."""
+    m, n = A.shape
+    W = np.empty((n, m))
+    V = np.zeros((m, m))
+    for i in range(m):
+        V[i, i] = 1.0
+        for k in range(n):
+            W[k, i] = A[i, k]
+    for _ in range(60):
+        rotated = False
+        for i in range(m - 1):
+            for j in range(i + 1, m):
+                alpha, beta, gamma = 0.0, 0.0, 0.0
+                for k in range(n):
+                    alpha += W[k, i] * W[k, i]
+                    beta += W[k, j] * W[k, j]
+                    gamma += W[k, i] * W[k, j]
+                if abs(gamma) <= 2.220446049250313e-16 * math.sqrt(alpha * beta):
+                    continue
+                rotated = True
+                zeta = (beta - alpha) / (2.0 * gamma)
+                t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
+                c = 1.0 / math.sqrt(1.0 + t * t)
+                s = c * t
+                for k in range(n):
+                    wi, wj = W[k, i], W[k, j]
+                    W[k, i], W[k, j] = c * wi - s * wj, s * wi + c * wj
+                for k in range(m):
+                    vi, vj = V[k, i], V[k, j]
+                    V[k, i], V[k, j] = c * vi - s * vj, s * vi + c * vj
+        if not rotated:
+            break
+    sigma = np.empty(m)
+    Vt = np.zeros((m, n))  # rows u_jᵀ = w_jᵀ / σ_j: A = V Σ Uᵀ
+    for j in range(m):
+        s = 0.0
+        for k in range(n):
+            s += W[k, j] * W[k, j]
+        sigma[j] = math.sqrt(s)
+        if sigma[j] > 0.0:
+            for k in range(n):
+                Vt[j, k] = W[k, j] / sigma[j]
+    pinv_from_svd(V, sigma, Vt, rcond * sigma.max(), out)
+
+
+@njit(cache=True)
+def pinv_from_svd(U, s, Vt, tol, out):
+    """out (n, m) = Σ_{s_k > tol} v_k u_kᵀ / s_k, the pseudo-inverse of A =
+    U diag(s) Vᵀ (m, n) from its SVD (U (m, ≥ k), s (k,), Vt's rows v_kᵀ)."""
+    for a in range(out.shape[0]):
+        for b in range(out.shape[1]):
+            v = 0.0
+            for k in range(s.shape[0]):
+                if s[k] > tol:
+                    v += Vt[k, a] * U[b, k] / s[k]
+            out[a, b] = v
 
 
 @njit(cache=True)
