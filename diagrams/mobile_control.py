@@ -8,8 +8,9 @@ Drake diagram: EGPM + fuzzy planner + RANNC, or the DLS-GPM baseline.
                        (or DlsGpmController, fed by EndEffectorTrajectory and SecondaryObjectives)
 
 `controller: !Rannc {…}` or `controller: !DlsGpm {…}` swaps the controller
-(and the EGPM/planner chain that only RANNC uses); the objectives are logged
-in both.
+(and the EGPM/planner chain that only RANNC uses); `controller: !MultiPriority
+{…}` puts seed 001's resolver and controllers in their place
+(diagrams.mobile_multipriority). The objectives are logged in all.
 """
 
 import dataclasses as dc
@@ -20,10 +21,14 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
 from diagrams.metrics import StepLogs
+from diagrams.mobile_multipriority import (REDUCED_SPEEDS, AddTaskReferences, MultiPriority,
+                                           MakeMobileMultiPriorityController,
+                                           MakeMobileMultiPriorityResolver, MakeMobileRegressor)
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileRun, mobile_info,
                              mobile_loggers, mobile_step_ports)
 from diagrams.monitors import LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck
-from diagrams.roles import DLS_GPM_ROLES, MOBILE_ROLES, RoleError, check_role, present_outputs
+from diagrams.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES, RoleError,
+                           check_role, present_outputs)
 from diagrams.scenario_io import (ScenarioError, require_at_most, require_choice,
                                   require_length, require_nonnegative, require_positive)
 from diagrams.simulate import BuiltDiagram
@@ -38,7 +43,7 @@ from systems.end_effector_trajectory import (EndEffectorPath, EndEffectorTraject
                                              end_effector_path)
 from systems.fuzzy_self_motion_planner import DISTRIBUTIONS, FuzzySelfMotionPlanner
 from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
-from systems.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI, WHEELS
+from systems.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI
 from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.secondary_objectives import (OBJECTIVE_SPECS, ManipulabilitySpec, ObjectiveModel,
                                           ObjectiveSet, ObjectiveSpec, SecondaryObjectives,
@@ -56,8 +61,6 @@ ROBOT_OBJECTIVES = ("manipulability", "tip_over", "joint_limits")
 EXTENDED_TASK_ROWS = ("x", "y", "z", "s1", "s2")
 # N_h above this is refused (ours: 10 000 hidden units are 1.5 million weights).
 MAX_HIDDEN = 10_000
-# q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the plant's velocity vector ζ̇.
-REDUCED_SPEEDS = [WHEELS.start, WHEELS.start + 1, ARM.start, ARM.start + 1, ARM.start + 2]
 
 
 @dc.dataclass
@@ -178,9 +181,11 @@ class MobileControlScenario(MobileRun):
     # Desired end-effector path.
     path: EndEffectorPath = dc.field(default_factory=EndEffectorPath)
     # The controller, its gains (and chain): !Rannc (EGPM + fuzzy planner +
-    # RANNC) or !DlsGpm (the baseline).
-    controller: typing.Union[Rannc, DlsGpm] = dc.field(default_factory=Rannc)
-    # Secondary objectives, in order (EGPM gives each one null direction):
+    # RANNC), !DlsGpm (the baseline) or !MultiPriority (seed 001's resolver and
+    # Theorem 1 or 2).
+    controller: typing.Union[Rannc, DlsGpm, MultiPriority] = dc.field(default_factory=Rannc)
+    # Secondary objectives, in order (EGPM gives each one null direction;
+    # MultiPriority one task row each, in this priority order):
     # specs of systems.secondary_objectives.ObjectiveSpec, with their parameters.
     objectives: list[ObjectiveSpec] = dc.field(default_factory=lambda: [
         ManipulabilitySpec(w1_safe=0.1), TipOverSpec()])
@@ -209,6 +214,8 @@ class MobileControlScenario(MobileRun):
                 require_positive(f"objectives[{k}].{parameter.name}",
                                  getattr(spec, parameter.name))
         self.controller.validate("controller", len(self.objectives))
+        if isinstance(self.controller, MultiPriority):
+            self.controller.check_rows("controller", [spec.name for spec in specs])
         require_nonnegative("singularity_threshold", self.singularity_threshold)
         check_start(self)
 
@@ -240,11 +247,12 @@ def objective_model(model, kinematics, controller="rannc"):
     """The robot's callables for the secondary objectives: closed-form
     kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
     from the quasi-static centre-of-mass model: the compiled one for the
-    EGPM stack, from the support forces' functions for the DLS-GPM baseline —
+    EGPM and multi-priority stacks, from the support forces' functions for
+    the DLS-GPM baseline —
     systems.support_forces.QuasiStaticSupport)."""
     quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
-    tip_over_gradient = (quasi_static.tip_over_gradient if controller == "rannc"
-                         else quasi_static.tip_over_gradient_of_forces)
+    tip_over_gradient = (quasi_static.tip_over_gradient_of_forces if controller == "dls_gpm"
+                         else quasi_static.tip_over_gradient)
     params = model.params
     return ObjectiveModel(
         num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
@@ -256,11 +264,22 @@ def objective_model(model, kinematics, controller="rannc"):
 
 
 def role_sizes(scenario):
-    """The symbols of diagrams.roles.MOBILE_ROLES (DLS_GPM_ROLES) for this
-    scenario: nx plant state entries, n reduced speeds, m end-effector rows,
-    n_s secondary objectives, n_c support forces."""
-    return {"nx": 2 * NUM_POSITIONS, "n": NUM_REDUCED, "m": 3,
-            "n_s": len(scenario.objectives), "n_c": 3}
+    """The symbols of diagrams.roles.MOBILE_ROLES (DLS_GPM_ROLES,
+    MOBILE_MULTIPRIORITY_ROLES) for this scenario: nx plant state entries, n
+    reduced speeds, m end-effector rows, n_s secondary objectives, n_c
+    support forces; with !MultiPriority, k = m + n_s task rows and p base
+    parameters."""
+    sizes = {"nx": 2 * NUM_POSITIONS, "n": NUM_REDUCED, "m": 3,
+             "n_s": len(scenario.objectives), "n_c": 3}
+    if isinstance(scenario.controller, MultiPriority):
+        sizes["k"] = sizes["m"] + sizes["n_s"]
+        sizes["p"] = MakeMobileRegressor(scenario.robot.parameters())[0].num_parameters
+    return sizes
+
+
+# The roles of each controller's diagram, by the controller's name.
+CONTROLLER_ROLES = {Rannc.name: MOBILE_ROLES, DlsGpm.name: DLS_GPM_ROLES,
+                    MultiPriority.name: MOBILE_MULTIPRIORITY_ROLES}
 
 
 def MakeObjectiveSet(scenario, objectives=None):
@@ -292,6 +311,40 @@ def MakeObjectiveSet(scenario, objectives=None):
     return ObjectiveSet(built, NUM_REDUCED)
 
 
+def _add_multipriority(builder, scenario, measured, trajectory, resolver, controller):
+    """The !MultiPriority chain: stacked references, resolver and controller
+    (the given ones, or the scenario's); returns (controller, logged ports,
+    info for the results)."""
+    references = AddTaskReferences(builder, trajectory, [
+        scenario.controller.objective_rows[spec.name].target
+        for spec in check_objective_specs(scenario.objectives)])
+    if resolver is None:
+        resolver = builder.AddNamedSystem("multipriority_resolver", MakeMobileMultiPriorityResolver(
+            scenario, MakeObjectiveSet(scenario)))
+    else:
+        resolver = builder.AddSystem(resolver)
+    info = {}
+    if controller is None:
+        system, a_true, names = MakeMobileMultiPriorityController(scenario)
+        controller = builder.AddNamedSystem(f"{scenario.controller.mode}_controller", system)
+        info = {"a_true": a_true, "parameter_names": names}
+    else:
+        controller = builder.AddSystem(controller)
+    builder.Connect(measured, resolver.GetInputPort("plant_state"))
+    builder.Connect(measured, controller.GetInputPort("plant_state"))
+    for name, port in references.items():
+        builder.Connect(port, resolver.GetInputPort(name))
+    for name in ("qdot_r", "qddot_r", "main_task_error", "main_task_jacobian"):
+        builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
+    roles = MOBILE_MULTIPRIORITY_ROLES
+    logs = {"qdot_r": resolver.GetOutputPort("qdot_r"),
+            "priority_task_error": resolver.GetOutputPort("task_error"),
+            **present_outputs(roles["controller"], controller)}
+    if scenario.controller.mode != "adaptive":
+        logs.pop("a_hat", None)  # Theorem 1: â is constant
+    return controller, logs, info
+
+
 def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
                               planner=None, controller=None, objectives=None):
     """Wires the scenario's controller to the plant, wheel constraints and
@@ -302,15 +355,16 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         meshcat: a pydrake Meshcat to show the run in, or None.
         trajectory, resolver, planner, controller, objectives: systems used
             instead of the ones the scenario names, each with the ports of its
-            role in diagrams.roles.MOBILE_ROLES (controller: !Rannc) or
+            role in diagrams.roles.MOBILE_ROLES (controller: !Rannc),
             DLS_GPM_ROLES (controller: !DlsGpm, which has no planner or
-            resolver), checked here (RoleError). A SecondaryObjectives over
+            resolver) or MOBILE_MULTIPRIORITY_ROLES (controller:
+            !MultiPriority, no planner), checked here (RoleError). A SecondaryObjectives over
             MakeObjectiveSet(scenario, [...]) puts objectives of one's own in.
     Returns:
         a diagrams.simulate.BuiltDiagram.
     """
     rannc = isinstance(scenario.controller, Rannc)
-    roles = MOBILE_ROLES if rannc else DLS_GPM_ROLES
+    roles = CONTROLLER_ROLES[scenario.controller.name]
     given = {"trajectory": trajectory, "resolver": resolver, "planner": planner,
              "controller": controller, "objectives": objectives}
     sizes = role_sizes(scenario)
@@ -423,6 +477,12 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
             **present_outputs(roles["planner"], planner),
             **present_outputs(roles["controller"], controller),
         }
+    elif isinstance(g, MultiPriority):
+        controller, extra_logs, mp_info = _add_multipriority(
+            builder, scenario, measured, trajectory, resolver, controller)
+        checks.append(LoopMarginCheck(
+            MobileManipulatorModel(params, plant), None, plant, REDUCED_SPEEDS,
+            ["q̇_L", "q̇_R", "q̇_1", "q̇_2", "q̇_3"], g.K, h, g.loop_margin_check_period))
     else:
         from systems.dls_gpm_controller import DlsGpmController
         d = scenario.controller
@@ -473,6 +533,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     info = mobile_info(plant, params)
     info["objective_names"] = list(objective_names)
     info["task_error_meaning"] = "end-effector position error x - x_d (m)"
+    if isinstance(g, MultiPriority):
+        info.update(mp_info)
     if scenario.singularity_threshold > 0.0:
         checks.append(MakeSingularityCheck(plant, lambda zeta: kinematics(zeta)[1],
                                            scenario.singularity_threshold, "end-effector position",

@@ -151,7 +151,9 @@ class LoopMarginCheck:
 
     Args:
         model: a MobileManipulatorModel of the simulated plant (own context).
-        resolver: the EgpmResolver in the diagram (its J_E output).
+        resolver: the EgpmResolver in the diagram (its J_E output), or None
+            for a loop on the speeds themselves (J_E = I: the multi-priority
+            controller's M̄ ṡ = −K s).
         plant: the MultibodyPlant in the diagram.
         reduced_speeds: indices of q̇ in the plant's velocities.
         row_names: names of the rows of x_E, for the message.
@@ -164,7 +166,9 @@ class LoopMarginCheck:
 
     def __init__(self, model, resolver, plant, reduced_speeds, row_names, gains, h, period):
         self._model, self._resolver, self._plant = model, resolver, plant
-        self._port = resolver.GetOutputPort("J_E")
+        self._port = None if resolver is None else resolver.GetOutputPort("J_E")
+        self._identity = np.eye(len(gains))
+        self._space = "x_E" if resolver is not None else "q̇"
         self._speeds = plant.num_positions() + np.asarray(reduced_speeds, dtype=int)
         self._row_names = list(row_names)
         self._gains, self._h = np.asarray(gains, float), h
@@ -180,7 +184,8 @@ class LoopMarginCheck:
         state = self._plant.get_state_output_port().Eval(
             self._plant.GetMyContextFromRoot(root_context))
         n, nq = len(self._gains), self._plant.num_positions()
-        J_E = self._port.Eval(self._resolver.GetMyContextFromRoot(root_context)).reshape(n, n)
+        J_E = self._identity if self._port is None else self._port.Eval(
+            self._resolver.GetMyContextFromRoot(root_context)).reshape(n, n)
         M_bar = self._model.reduced_dynamics(state[:nq], state[self._speeds])[0]
         result = discrete_loop_margin(J_E, M_bar, self._gains, self._h)
         margin = result["margin"]
@@ -193,8 +198,8 @@ class LoopMarginCheck:
             self.warnings.append({
                 "type": "discrete_loop_margin", "time": t, "margin": margin, "rows": rows,
                 "message": f"at t = {t:.4f} s: discrete loop margin {margin:.3g} < 1 on rows "
-                           f"{names} of x_E: effective gain {gains} against the per-row bound "
-                           f"2 λ_min(J_E⁻ᵀ M̄ J_E⁻¹)/h = {result['limit']:.3g}"})
+                           f"{names} of {self._space}: effective gain {gains} against the "
+                           f"per-row bound 2 λ_min(J_E⁻ᵀ M̄ J_E⁻¹)/h = {result['limit']:.3g}"})
         self._rows = rows
         return None
 

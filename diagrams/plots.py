@@ -72,26 +72,41 @@ def plot_planar(arrays, meta, out_dir, stem):
     ax.legend(ncol=4), ax.grid(alpha=0.3)
     paths.append(save_figure(fig, out_dir / f"{stem}_torques.png"))
 
+    paths += plot_multipriority_monitors(arrays, meta, out_dir, stem)
+    paths.append(_plot_planar_arm(arrays, out_dir, stem))
+    return paths
+
+
+def plot_multipriority_monitors(arrays, meta, out_dir, stem, columns=6):
+    """Seed 001's monitors, where the run logged them: the Lyapunov function
+    V and (adaptive runs) the estimates â against the true values, `columns`
+    to a row; returns the figure paths."""
+    out_dir = Path(out_dir)
+    t, paths = arrays["t"], []
     if "lyapunov" in arrays:  # a controller given from a script may have no V
         fig, ax = plt.subplots(figsize=(6, 3.2))
         ax.semilogy(t, np.maximum(arrays["lyapunov"][:, 0], 1e-300))
         ax.set(xlabel="t (s)", ylabel="V", title=f"{stem}: Lyapunov function")
         ax.grid(alpha=0.3, which="both")
+        mark_events(ax, meta)
         paths.append(save_figure(fig, out_dir / f"{stem}_lyapunov.png"))
 
     if "a_hat" in arrays:
         a_hat, a_true = arrays["a_hat"], arrays["a_true"]
         names = meta["info"]["parameter_names"]
-        fig, axes = plt.subplots(3, 6, figsize=(13, 6), sharex=True)
+        rows = math.ceil(a_hat.shape[1] / columns)
+        fig, axes = plt.subplots(rows, columns, figsize=(13, 2 * rows), sharex=True,
+                                 squeeze=False)
         for j, ax in enumerate(axes.flat):
+            if j >= a_hat.shape[1]:
+                ax.set_axis_off()
+                continue
             ax.plot(t, a_hat[:, j])
             ax.axhline(a_true[j], color="k", ls="--", lw=0.8)
             ax.set_title(names[j], fontsize=9)
             ax.tick_params(labelsize=7)
         fig.suptitle(f"{stem}: parameter estimates (dashed: true value)")
         paths.append(save_figure(fig, out_dir / f"{stem}_estimates.png"))
-
-    paths.append(_plot_planar_arm(arrays, out_dir, stem))
     return paths
 
 
@@ -234,4 +249,25 @@ def plot_mobile_control(arrays, meta, out_dir, stem):
     for ax in axes:
         mark_events(ax, meta)
     paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
+
+    if "priority_task_error" in arrays:  # controller: !MultiPriority
+        paths += _plot_objective_rows(arrays, meta, out_dir, stem)
+    paths += plot_multipriority_monitors(arrays, meta, out_dir, stem, columns=8)
     return paths
+
+
+def _plot_objective_rows(arrays, meta, out_dir, stem):
+    """The multi-priority resolver's objective rows: each w_i − w_id (the
+    task error below the end effector's three rows), with the row's name."""
+    t, e = arrays["t"], arrays["priority_task_error"][:, 3:]
+    names = meta["info"].get("objective_names", [f"w{i + 1}" for i in range(e.shape[1])])
+    fig, axes = plt.subplots(e.shape[1], 1, figsize=(6.5, 2.2 * e.shape[1] + 0.6), sharex=True,
+                             squeeze=False)
+    for i, ax in enumerate(axes[:, 0]):
+        ax.plot(t, e[:, i], f"C{i}")
+        ax.set(ylabel=f"{names[i]}: $w - w_d$")
+        ax.grid(alpha=0.3)
+        mark_events(ax, meta)
+    axes[0, 0].set_title(f"{stem}: objective rows (priority {2}–{e.shape[1] + 1})")
+    axes[-1, 0].set_xlabel("t (s)")
+    return [save_figure(fig, Path(out_dir) / f"{stem}_objective_rows.png")]

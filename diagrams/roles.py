@@ -12,7 +12,8 @@ each builder):
   p model parameters (5 n − 2 = 18);
 - mobile manipulator: nx = 2 nζ plant state entries (16), n reduced speeds
   (5), m end-effector rows (3), n_s secondary objectives (n − m = 2),
-  n_c support forces (3).
+  n_c support forces (3); with controller !MultiPriority also k = m + n_s
+  task rows and p base parameters of the reduced dynamics.
 
 Every input port of a role is connected by the builder, so a system with an
 input the role does not list is refused too (Drake needs each input
@@ -148,6 +149,21 @@ DLS_GPM_ROLES = {role.name: role for role in (
          inputs=(("plant_state", "nx"), *_PATH, ("objective_gradient", "n")),
          outputs=(("actuation", "n"),),
          optional_outputs=(("qdot_dls", "n"), ("damping_factor", "1"))),
+)}
+
+
+# The mobile manipulator's diagram with controller: !MultiPriority (seed 001's
+# resolver and Theorems 1, 2 in the reduced speeds; k = m + n_s task rows, p base
+# parameters of the reduced dynamics).
+MOBILE_MULTIPRIORITY_ROLES = {role.name: role for role in (
+    *_MOBILE_COMMON,
+    Role("resolver", "reference speeds q̇_r, q̈_r of the end effector and the objective rows",
+         inputs=(("plant_state", "nx"), *_DESIRED),
+         outputs=(*_RESOLVED, ("task_error", "k"))),
+    Role("controller", "wheel and arm torques (N m)",
+         inputs=(("plant_state", "nx"), *_RESOLVED),
+         outputs=(("actuation", "n"),),
+         optional_outputs=(("lyapunov", "1"), ("a_hat", "p"))),
 )}
 
 

@@ -59,9 +59,11 @@ class MultiPriorityController(LeafSystem):
     """Theorem 1 (mode "nonlinear", â fixed) or Theorem 2 (mode "adaptive").
 
     Args:
-        regressor: callable Y(q, q̇, q̇_r, q̈_r) → (n, p), with methods
-            mass_matrix_metric(a) and mass_times(q, w, metric) = M(q) w
-            (see systems.planar_arm.PlanarRegressor).
+        regressor: callable Y(q, q̇, q̇_r, q̈_r) → (n, p) for positions q (n_q)
+            and speeds q̇ (n), with methods mass_matrix_metric(a) and
+            mass_times(q, w, metric) = M(q) w (systems.planar_arm.PlanarRegressor;
+            systems.reduced_regressor.ReducedRegressor for a robot whose
+            speeds are a reduction of the plant's velocities).
         a_true: the plant's parameters a (p,), used only for the monitor V.
         a_hat0: initial (or fixed) estimate â(0) (p,).
         K: diagonal of the velocity gain (n,), N m s.
@@ -69,6 +71,9 @@ class MultiPriorityController(LeafSystem):
         Gamma: diagonal of the adaptation gain Γ (p,).
         main_task_dim: m_1.
         control_period: h (s).
+        num_positions: n_q, the plant's positions (default n).
+        reduced_speeds: indices of q̇ in the plant's velocities v (default:
+            q̇ = v, n_q = n); the plant state is [q (n_q); v (n_q)].
 
     .. pydrake_system::
 
@@ -86,12 +91,21 @@ class MultiPriorityController(LeafSystem):
     """
 
     def __init__(self, regressor, a_true, a_hat0, K, k1, Gamma, main_task_dim,
-                 control_period, mode="adaptive"):
+                 control_period, mode="adaptive", num_positions=None, reduced_speeds=None):
         super().__init__()
         if mode not in CONTROLLER_MODES:
             raise ValueError(f"controller mode {mode!r} is not one of {CONTROLLER_MODES}")
         n = len(K)
         self._n = n
+        self._nq = n if num_positions is None else int(num_positions)
+        self._speeds = None if reduced_speeds is None else self._nq + np.asarray(
+            reduced_speeds, dtype=np.int64)
+        if self._speeds is None and self._nq != n:
+            raise ValueError(f"MultiPriorityController: num_positions {self._nq} ≠ {n} speeds "
+                             f"needs reduced_speeds (the indices of q̇ in v)")
+        if self._speeds is not None and len(self._speeds) != n:
+            raise ValueError(f"MultiPriorityController: reduced_speeds has {len(self._speeds)} "
+                             f"entries, K {n}")
         self._m1 = main_task_dim
         self._Y = regressor
         self._a = np.asarray(a_true, float)
@@ -102,7 +116,7 @@ class MultiPriorityController(LeafSystem):
         self._adaptive = mode == "adaptive"
         self._h = control_period
 
-        self._state_port = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self._state_port = self.DeclareVectorInputPort("plant_state", 2 * self._nq)
         self._qdr_port = self.DeclareVectorInputPort("qdot_r", n)
         self._qddr_port = self.DeclareVectorInputPort("qddot_r", n)
         self._e1_port = self.DeclareVectorInputPort("main_task_error", main_task_dim)
@@ -125,7 +139,10 @@ class MultiPriorityController(LeafSystem):
     def _update(self, context, discrete_state, step=None):
         n = self._n
         x = self._state_port.Eval(context)
-        q, qd = x[:n], x[n:]
+        if self._speeds is None:
+            q, qd = x[:n], x[n:]
+        else:
+            q, qd = x[:self._nq], x[self._speeds]
         qd_r = self._qdr_port.Eval(context)
         s = qd - qd_r
         Y = self._Y(q, qd, qd_r, self._qddr_port.Eval(context))

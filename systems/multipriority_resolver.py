@@ -7,7 +7,9 @@ Siciliano and Slotine,
     N_i = N_{i−1} − J̃_i^† J̃_i,                    ẋ_ic = ẋ_id + Λ_i (x_id − x_i),
 
 with an optional damped pseudo-inverse J̃ᵀ(J̃J̃ᵀ + λ_i² I)⁻¹ per task in the
-q̇ update, or Chiaverini's singularity-robust form q̇ = Σ_i N_{i−1} J_i^† ẋ_ic
+q̇ update (and, optionally, in the projector N_i: a row whose J̃_i fades to
+zero then frees the rows below it continuously, where the exact J̃_i^† J̃_i
+jumps), or Chiaverini's singularity-robust form q̇ = Σ_i N_{i−1} J_i^† ẋ_ic
 (N the projector onto the common null space of the higher tasks). q̈_r is the
 time derivative of q̇_r(q(t), t) along the motion, by a central difference in
 the direction (q̇, ẋ_d, ẍ_d): both sides are evaluated in the same batched call.
@@ -28,7 +30,7 @@ _DIFF_STEP = 1e-6
 
 
 @njit(cache=True)
-def resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r):
+def resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r, projector_damping_sq=None):
     """Siciliano–Slotine recursion for a batch of configurations.
 
     Args:
@@ -38,6 +40,8 @@ def resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r):
             offsets[i]:offsets[i+1].
         damping_sq: λ_i² per task (0 for the exact pseudo-inverse).
         qd_r: output, q̇_r (B, n).
+        projector_damping_sq: λ_i² per task in N_i = N_{i−1} − J̃_i^♯ J̃_i
+            (None: 0, the exact projector).
     """
     B, M, n = J.shape
     k = offsets.shape[0] - 1
@@ -67,11 +71,12 @@ def resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r):
             for c in range(n):
                 for a in range(m):
                     qd[c] += P[c, a] * residual[a]
-            if i < k - 1:  # N_i = N_{i−1} − J̃_i^† J̃_i, with the exact J̃_i^†
-                if damping_sq[i] == 0.0:
+            if i < k - 1:  # N_i = N_{i−1} − J̃_i^♯ J̃_i (the exact J̃_i^† by default)
+                lam_sq = 0.0 if projector_damping_sq is None else projector_damping_sq[i]
+                if damping_sq[i] == lam_sq:
                     matmul_into(P[:, :m], Jt[:m], proj)
                 else:
-                    damped_right_pinv(Jt[:m], 0.0, P_exact[:, :m])
+                    damped_right_pinv(Jt[:m], lam_sq, P_exact[:, :m])
                     matmul_into(P_exact[:, :m], Jt[:m], proj)
                 N -= proj
 
@@ -81,7 +86,9 @@ def resolve_chiaverini(J, xdot_c, offsets, damping_sq, qd_r):
     """Chiaverini's singularity-robust priority (Eq. 14) generalised to k
     tasks: q̇_r = Σ_i N_{i−1} J_i^† ẋ_ic, with N_{i−1} = I − J_{1..i−1}^† J_{1..i−1}
     the null-space projector of the stacked higher tasks (no projected
-    Jacobians). Same arguments as `resolve_recursive`."""
+    Jacobians; the projector is always exact: one λ for the stacked rows
+    would damp the main task's too). Same arguments as `resolve_recursive`
+    (without projector_damping_sq)."""
     B, M, n = J.shape
     k = offsets.shape[0] - 1
     P = np.empty((n, M))
@@ -118,10 +125,18 @@ class MultiPriorityResolver(LeafSystem):
             task values and Jacobians, highest priority first.
         task_dims: m_i of each task.
         gains: Λ_i of each task (diagonal, m_i entries or a scalar), 1/s.
-        num_joints: n.
+        num_joints: n, the speeds q̇ the tasks are resolved in (J_i is m_i × n).
         damping: λ_i of each task (0: exact pseudo-inverse).
         damping_start_times: time from which each λ_i applies (s).
         method: "recursive" (Eq. 10) or "chiaverini" (Eq. 14).
+        projector_damping: λ_i of each task in its null-space projector
+            (None: the exact projector, as the paper); recursive method only.
+        num_positions: n_q, the plant's positions (default n). The kinematics
+            callable takes positions q (B, n_q); q̈_r differentiates along the
+            plant's velocities v, so q̇ = v must hold for the positions (as
+            for revolute, prismatic and planar joints). A robot whose speeds
+            are a reduction of v (the mobile manipulator, ζ̇ = S̄(ζ) q̇, n_q = 8,
+            n = 5) passes its positions ζ here and J = J_ζ S̄ from the callable.
 
     .. pydrake_system::
 
@@ -138,31 +153,37 @@ class MultiPriorityResolver(LeafSystem):
         - main_task_error
         - main_task_jacobian
 
-    ``plant_state`` is [q; q̇] (2n); ``x_d``, ``xdot_d``, ``xddot_d`` the stacked
+    ``plant_state`` is [q; v] (2 n_q); ``x_d``, ``xdot_d``, ``xddot_d`` the stacked
     desired tasks (Σm); ``task_error`` is x − x_d (Σm), ``main_task_error`` its
     first m_1 entries, ``main_task_jacobian`` J_1 row-major (m_1 n).
     """
 
     def __init__(self, kinematics, task_dims, gains, num_joints, damping=None,
-                 damping_start_times=None, method="recursive"):
+                 damping_start_times=None, method="recursive", projector_damping=None,
+                 num_positions=None):
         super().__init__()
         if method not in _RESOLVERS:
             raise ValueError(f"resolver method {method!r} is not one of {RESOLVER_METHODS}")
+        if projector_damping is not None and method != "recursive":
+            raise ValueError(f"resolver method {method!r} has no projector_damping (its "
+                             f"projector is that of the stacked higher tasks; use 'recursive')")
         k = len(task_dims)
         m_total = int(sum(task_dims))
         self._resolution = TaskResolution(
             kinematics, _RESOLVERS[method], task_dims,
             np.concatenate([np.broadcast_to(np.asarray(g, float), (m,))
-                            for g, m in zip(gains, task_dims)]))
+                            for g, m in zip(gains, task_dims)]),
+            projector_damping_sq=None if projector_damping is None else np.square(
+                np.asarray(projector_damping, dtype=float)))
         self._damping_sq = np.square(np.asarray(damping if damping is not None else np.zeros(k),
                                                 dtype=float))
         self._damping_start = np.asarray(
             damping_start_times if damping_start_times is not None else np.zeros(k), dtype=float)
         self._damping_scheduled = bool(np.any(self._damping_start > 0.0))
-        self._n = num_joints
+        self._nq = num_joints if num_positions is None else int(num_positions)
         m1 = task_dims[0]
 
-        self._state_port = self.DeclareVectorInputPort("plant_state", 2 * num_joints)
+        self._state_port = self.DeclareVectorInputPort("plant_state", 2 * self._nq)
         self._xd_port = self.DeclareVectorInputPort("x_d", m_total)
         self._xdd_port = self.DeclareVectorInputPort("xdot_d", m_total)
         self._xddd_port = self.DeclareVectorInputPort("xddot_d", m_total)
@@ -182,7 +203,7 @@ class MultiPriorityResolver(LeafSystem):
 
     def _calc_resolution(self, context, abstract_value):
         state = self._state_port.Eval(context)
-        n = self._n
+        n = self._nq
         damping_sq = self._damping_sq
         if self._damping_scheduled:
             damping_sq = np.where(context.get_time() >= self._damping_start, damping_sq, 0.0)
@@ -195,11 +216,14 @@ class TaskResolution:
     """q̇_r and q̈_r = d/dt q̇_r(q(t), t) at one instant (plain function object).
 
     Evaluates the resolution at (q, x_d, ẋ_d) and at ± h along (q̇, ẋ_d, ẍ_d) in
-    one batch of three; q̈_r is the central difference.
+    one batch of three; q̈_r is the central difference. q has n_q entries and
+    q̇ is its rate; q̇_r has the n columns of the kinematics' J.
     """
 
-    def __init__(self, kinematics, resolve, task_dims, gain, h=_DIFF_STEP):
+    def __init__(self, kinematics, resolve, task_dims, gain, h=_DIFF_STEP,
+                 projector_damping_sq=None):
         self._kinematics = kinematics
+        self._projector_damping_sq = projector_damping_sq
         self._resolve = resolve
         self._offsets = np.cumsum([0, *task_dims]).astype(np.int64)
         self._m1 = int(task_dims[0])
@@ -214,8 +238,12 @@ class TaskResolution:
         x, J = self._kinematics(qb)
         xdot_c = np.empty((3, x_d.shape[0]))
         commanded_task_velocities(x, x_d, xd_d, xdd_d, self._gain, self._h, xdot_c)
-        qd_r = np.empty((3, q.shape[0]))
-        self._resolve(J, xdot_c, self._offsets, damping_sq, qd_r)
+        qd_r = np.empty((3, J.shape[2]))
+        if self._projector_damping_sq is None:
+            self._resolve(J, xdot_c, self._offsets, damping_sq, qd_r)
+        else:
+            self._resolve(J, xdot_c, self._offsets, damping_sq, qd_r,
+                          self._projector_damping_sq)
         error = x[0] - x_d
         m1 = self._m1
         return {
