@@ -367,7 +367,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     roles = CONTROLLER_ROLES[scenario.controller.name]
     given = {"trajectory": trajectory, "resolver": resolver, "planner": planner,
              "controller": controller, "objectives": objectives}
-    sizes = role_sizes(scenario)
+    # (With !MultiPriority the sizes build the regressor: only when a system is given.)
+    sizes = role_sizes(scenario) if any(s is not None for s in given.values()) else None
     for role, system in given.items():
         if system is None:
             continue

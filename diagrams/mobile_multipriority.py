@@ -41,8 +41,8 @@ Choices (ours; issue #15 leaves them open):
   [6.5, 6.5, 21.5, 21.5, 2] N m s, so that the s-loop (M̄ ṡ = −K s, modes
   10–127 s⁻¹ at ζ = 0) is at least twice as fast as the end-effector task
   (Λ_1 = 5 s⁻¹, the paper's). Held over h = 1 ms that loop is stable while
-  2 / (h μ_max(K^½ M̄⁻¹ K^½)) > 1: 15.8 at ζ = 0, the lowest along the shipped
-  runs (the LoopMarginCheck in meta.metrics.min_loop_margin). k1 = 1 N/m
+  2 / (h μ_max(K^½ M̄⁻¹ K^½)) > 1: 15.8 at ζ = 0, and 15.79 the lowest along
+  the shipped runs (the LoopMarginCheck, meta.metrics.min_loop_margin). k1 = 1 N/m
   (seed 001's default; 20 changes the adaptive run's late error by 5 %).
 - **Γ = γ I** over the base parameters (they mix kg, kg m and kg m², and
   several barely move the torque, so a per-column normalisation gives those
@@ -77,7 +77,7 @@ from systems.nonholonomic_kinematics import (fill_reduced_velocity_matrix,
 from systems.objective_tasks import ObjectiveTasks
 from systems.reduced_regressor import ReducedRegressor
 from systems.rigid_body_tree import TreeModel
-from systems.support_forces import QuasiStaticSupport
+from systems.support_forces import quasi_static_support_forces, support_matrix
 
 TASK_DIM = 3  # the end-effector position
 # q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the plant's velocity vector ζ̇
@@ -187,10 +187,15 @@ def MakeMobileMultiPriorityResolver(scenario, objective_set):
     diagrams.roles.MOBILE_MULTIPRIORITY_ROLES["resolver"]."""
     params = scenario.robot.parameters()
     g = scenario.controller
-    quasi_static = QuasiStaticSupport(MobileManipulatorModel(params),
-                                      ClosedFormCentreOfMass(params))
+    centre_of_mass = ClosedFormCentreOfMass(params)
+    C_inv = np.linalg.inv(support_matrix(params.contact_points))
+
+    def support_forces(zeta):  # N_qs(ζ)
+        return quasi_static_support_forces(centre_of_mass(zeta)[0], centre_of_mass.mass,
+                                           params.gravity, C_inv)
+
     tasks = ObjectiveTasks(ClosedFormKinematics(params), TASK_DIM, objective_set.objectives,
-                           NUM_REDUCED, lambda zeta: quasi_static(zeta)[0])
+                           NUM_REDUCED, support_forces)
     rows = [g.objective_rows[name] for name in objective_set.names]
     return MultiPriorityResolver(
         tasks, tasks.dims, [g.Lambda] + [row.gain for row in rows], NUM_REDUCED,

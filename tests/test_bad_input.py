@@ -262,7 +262,7 @@ def test_objective_parameters_are_checked_before_building(objectives, message, m
 @pytest.mark.parametrize("name, old, new, expected", [
     # A tag that is none of the field's classes.
     ("mm_dls_gpm", "controller: !DlsGpm", "controller: !Pid",
-     "field 'controller' has the tag !Pid, not one of !Rannc, !DlsGpm"),
+     "field 'controller' has the tag !Pid, not one of !Rannc, !DlsGpm, !MultiPriority"),
     ("planar_adaptive", "controller: !Adaptive", "controller: !Rannc",
      "field 'controller' has the tag !Rannc, not one of !Adaptive, !Nonlinear"),
     # A field the tagged class does not have.
@@ -274,11 +274,11 @@ def test_objective_parameters_are_checked_before_building(objectives, message, m
     # Untagged: the first class of the choice (Drake's rule), named as such.
     ("mm_dls_gpm", "controller: !DlsGpm", "controller:",
      "field 'controller.alpha' is unknown; Rannc (the choice without a tag, of !Rannc, "
-     "!DlsGpm) has"),
+     "!DlsGpm, !MultiPriority) has"),
     # The old string form, a tag where there is no choice, a tag on a list.
     ("mm_dls_gpm", "controller: !DlsGpm", "controller: dls_gpm\ndls:",
-     "field 'controller' must be one of !Rannc, !DlsGpm (a tagged mapping, e.g. !Rannc {}), "
-     "got 'dls_gpm'"),
+     "field 'controller' must be one of !Rannc, !DlsGpm, !MultiPriority (a tagged mapping, "
+     "e.g. !Rannc {}), got 'dls_gpm'"),
     ("planar_adaptive", "resolver: recursive", "resolver: recursive\nsimulator_config: !Fast {}",
      "field 'simulator_config' takes no tag, got !Fast"),
     ("mm_dls_gpm", "controller: !DlsGpm", "controller: !DlsGpm [1, 2]\nx:",
