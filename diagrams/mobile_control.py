@@ -319,8 +319,9 @@ def _add_multipriority(builder, scenario, measured, trajectory, resolver, contro
         scenario.controller.objective_rows[spec.name].target
         for spec in check_objective_specs(scenario.objectives)])
     if resolver is None:
-        resolver = builder.AddNamedSystem("multipriority_resolver", MakeMobileMultiPriorityResolver(
-            scenario, MakeObjectiveSet(scenario)))
+        resolver = builder.AddNamedSystem("multipriority_resolver",
+                                          MakeMobileMultiPriorityResolver(
+                                              scenario, MakeObjectiveSet(scenario)))
     else:
         resolver = builder.AddSystem(resolver)
     info = {}
@@ -358,8 +359,9 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
             role in diagrams.roles.MOBILE_ROLES (controller: !Rannc),
             DLS_GPM_ROLES (controller: !DlsGpm, which has no planner or
             resolver) or MOBILE_MULTIPRIORITY_ROLES (controller:
-            !MultiPriority, no planner), checked here (RoleError). A SecondaryObjectives over
-            MakeObjectiveSet(scenario, [...]) puts objectives of one's own in.
+            !MultiPriority, no planner), checked here (RoleError). A
+            SecondaryObjectives over MakeObjectiveSet(scenario, [...]) puts
+            objectives of one's own in.
     Returns:
         a diagrams.simulate.BuiltDiagram.
     """

@@ -91,7 +91,7 @@ def plot_multipriority_monitors(arrays, meta, out_dir, stem, columns=6):
         mark_events(ax, meta)
         paths.append(save_figure(fig, out_dir / f"{stem}_lyapunov.png"))
 
-    if "a_hat" in arrays:
+    if "a_hat" in arrays and "a_true" in arrays:  # (a script's controller may give no a)
         a_hat, a_true = arrays["a_hat"], arrays["a_true"]
         names = meta["info"]["parameter_names"]
         rows = math.ceil(a_hat.shape[1] / columns)
