@@ -33,8 +33,7 @@ The same tree gives the Slotine–Li regressor (`tree_regressor`),
 
 linear in the inertial parameters θ (`TreeModel.inertial_parameters`) with C
 the Christoffel factorisation, and its identifiable combinations
-(`base_parameters`), in numpy: no control loop evaluates them yet, and a
-compiled regressor cost more to compile than the tests spend calling it.
+(`base_parameters`).
 """
 
 from dataclasses import dataclass
@@ -64,7 +63,7 @@ def joint_damping(plant):
 
 class TreeModel:
     """The plant's tree as one array (links in velocity order, one row each)
-    plus gravity, for the compiled passes. Bodies welded to a link are lumped
+    plus gravity, for `tree_dynamics`. Bodies welded to a link are lumped
     into it; bodies welded to the world are fixed and carry nothing.
 
     Args:
@@ -173,16 +172,11 @@ class TreeModel:
         return theta
 
     def __call__(self, q, v):
-        """(M (n, n), h = C v − τ_g (n)) at positions q and velocities v, by
-        the compiled passes (one RNEA with v̇ = 0 and the base acceleration −g)."""
+        """(M (n, n), h = C v − τ_g (n)) at positions q and velocities v."""
         n = self.num_velocities
-        R, o, z, c, inertia = (np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3)),
-                               np.empty((n, 3)), np.empty((n, 3, 3)))
-        tree_kinematics(np.asarray(q, dtype=float), self.links, R, o, z, c, inertia)
         M, h = np.empty((n, n)), np.empty(n)
-        tree_rnea(self.links, o, z, c, inertia, np.asarray(v, dtype=float), np.zeros(n),
-                  -self.gravity, h, np.empty((n, 3)), np.empty((n, 3)))
-        tree_mass_matrix(self.links, o, z, c, inertia, M)
+        tree_dynamics(np.asarray(q, dtype=float), np.asarray(v, dtype=float), self.links,
+                      self.gravity, M, h)
         return M, h
 
 
@@ -366,6 +360,21 @@ def tree_mass_matrix(links, o, z, c, inertia, M):
 
 
 @njit(cache=True)
+def tree_dynamics(q, v, links, gravity, M, h):
+    """M (n, n) and h = C(q, v) v − τ_g(q) (n) of a `TreeModel`'s links."""
+    n = q.shape[0]
+    R = np.empty((n, 3, 3))
+    o = np.empty((n, 3))
+    z = np.empty((n, 3))
+    c = np.empty((n, 3))
+    inertia = np.empty((n, 3, 3))
+    tree_kinematics(q, links, R, o, z, c, inertia)
+    tree_rnea(links, o, z, c, inertia, v, np.zeros(n), -gravity, h, np.empty((n, 3)),
+              np.empty((n, 3)))
+    tree_mass_matrix(links, o, z, c, inertia, M)
+
+
+@njit(cache=True)
 def link_wrench(R, force, moment, k, out):
     """out = [f; n] (6), the wrench on the subtree of link k from its parent
     (force, moment of a `tree_rnea` pass, n about k's origin), in link k's axes."""
@@ -377,46 +386,121 @@ def link_wrench(R, force, moment, k, out):
         out[a], out[3 + a] = f, m
 
 
-# -- the Slotine–Li regressor (numpy: built once per model, not in a control loop) --------
+# -- the Slotine–Li regressor -------------------------------------------------------------
 
-def _cross_matrix(a):
-    """[a]×, so that [a]× b = a × b."""
-    return np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-
-
-def _motion_cross_matrix(x):
-    """x× of a motion vector x = [ω; v]: x × y = [ω × ω_y; ω × v_y + v × ω_y]."""
-    w, v = _cross_matrix(x[0:3]), _cross_matrix(x[3:6])
-    return np.block([[w, np.zeros((3, 3))], [v, w]])
+@njit(cache=True, inline="always")
+def _motion_cross(x, y, out):
+    """out = x × y for motion vectors [ω; v]: [ω_x × ω_y; ω_x × v_y + v_x × ω_y]."""
+    out[:] = 0.0
+    _cross_add(x[0:3], y[0:3], out[0:3], 1.0)
+    _cross_add(x[0:3], y[3:6], out[3:6], 1.0)
+    _cross_add(x[3:6], y[0:3], out[3:6], 1.0)
 
 
-def _force_cross_matrix(x):
-    """x×* of a motion x = [ω; v] acting on a force f = [n; F]: [ω × n + v × F; ω × F]."""
-    w, v = _cross_matrix(x[0:3]), _cross_matrix(x[3:6])
-    return np.block([[w, v], [np.zeros((3, 3)), w]])
+@njit(cache=True, inline="always")
+def _force_cross_add(x, f, out, scale):
+    """out += scale · (x ×* f) for a motion x = [ω; v] and a force f = [n; F]:
+    [ω × n + v × F; ω × F]."""
+    _cross_add(x[0:3], f[0:3], out[0:3], scale)
+    _cross_add(x[3:6], f[3:6], out[0:3], scale)
+    _cross_add(x[0:3], f[3:6], out[3:6], scale)
 
 
-def _inertia_columns(x):
-    """(6, 10): I(θ) x = `_inertia_columns(x)` θ for a motion x = [ω; v], I(θ)
-    the spatial inertia of the 10 link parameters θ (order of
-    `TreeModel.inertial_parameters`) about the link origin in link axes:
-    n = J ω + h × v, F = m v + ω × h (h = m c)."""
-    w, v = x[0:3], x[3:6]
-    columns = np.zeros((6, NUM_LINK_PARAMETERS))
-    columns[3:6, 0] = v
-    for a, e in enumerate(np.eye(3)):
-        columns[0:3, 1 + a] = np.cross(e, v)
-        columns[3:6, 1 + a] = np.cross(w, e)
-    columns[0, [4, 5, 6]] = w  # J = [[I_xx, I_xy, I_xz], [I_xy, I_yy, I_yz], [I_xz, I_yz, I_zz]]
-    columns[1, [5, 7, 8]] = w
-    columns[2, [6, 8, 9]] = w
-    return columns
+@njit(cache=True, inline="always")
+def _inertia_times(theta, x, out):
+    """out = I(θ) x, the spatial inertia of the 10 link parameters θ (order of
+    `TreeModel.inertial_parameters`) about the link origin, link axes, times
+    the motion x = [ω; v]: n = J ω + h × v, F = m v + ω × h (h = m c)."""
+    m, h = theta[0], theta[1:4]
+    w = x[0:3]
+    out[0] = theta[4] * w[0] + theta[5] * w[1] + theta[6] * w[2]
+    out[1] = theta[5] * w[0] + theta[7] * w[1] + theta[8] * w[2]
+    out[2] = theta[6] * w[0] + theta[8] * w[1] + theta[9] * w[2]
+    for a in range(3):
+        out[3 + a] = m * x[3 + a]
+    _cross_add(h, x[3:6], out[0:3], 1.0)
+    _cross_add(w, h, out[3:6], 1.0)
 
 
-def _to_link(R, o, x):
+@njit(cache=True, inline="always")
+def _to_link(R, o, x, out):
     """A motion [ω; v_O] about the world origin, world axes → about the link
     origin o in the link axes R: [Rᵀ ω; Rᵀ (v_O + ω × o)]."""
-    return np.concatenate([R.T @ x[0:3], R.T @ (x[3:6] + np.cross(x[0:3], o))])
+    t = x[3:6].copy()
+    _cross_add(x[0:3], o, t, 1.0)
+    for a in range(3):
+        out[a] = R[0, a] * x[0] + R[1, a] * x[1] + R[2, a] * x[2]
+        out[3 + a] = R[0, a] * t[0] + R[1, a] * t[1] + R[2, a] * t[2]
+
+
+@njit(cache=True)
+def tree_regressor_into(q, v, v_r, a_r, links, gravity, carries_body, Y):
+    """Y (n, 10 n + n) of `tree_regressor` into the output.
+
+    Spatial vectors about the world origin in world axes: joint motion S_k
+    ([z; o × z] revolute, [0; z] prismatic), V_k = V_p + S_k v_k, V_r,k =
+    V_r,p + S_k v_r,k, A_r,k = A_r,p + S_k a_r,k + V_k × S_k v_r,k with the
+    base's A_r = [0; −g]. Link k's wrench, in its own frame where I(θ_k) is
+    constant, is f_k = I A_r + ½ (V ×* I V_r + V_r ×* I V − I (V × V_r))
+    (Echeandia and Wensing's Christoffel-consistent body term); τ_j = S_jᵀ f_k
+    for j = k and its ancestors. Column by column, one unit parameter each.
+    """
+    n = q.shape[0]
+    R, o, z = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
+    tree_kinematics(q, links, R, o, z, np.empty((n, 3)), np.empty((n, 3, 3)))
+    S, V, Vr, Ar = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
+    VS, VL, VrL, x, t = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
+    theta, f, F = np.zeros(NUM_LINK_PARAMETERS), np.empty(6), np.empty(3)
+    Y[:, :] = 0.0
+    for k in range(n):
+        parent = int(links[k, _PARENT])
+        if links[k, _KIND] == REVOLUTE:
+            S[k, 0:3] = z[k]
+            S[k, 3:6] = 0.0
+            _cross_add(o[k], z[k], S[k, 3:6], 1.0)
+        else:
+            S[k, 0:3] = 0.0
+            S[k, 3:6] = z[k]
+        for a in range(6):
+            if parent < 0:
+                V[k, a], Vr[k, a] = 0.0, 0.0
+                Ar[k, a] = 0.0 if a < 3 else -gravity[a - 3]
+            else:
+                V[k, a], Vr[k, a], Ar[k, a] = V[parent, a], Vr[parent, a], Ar[parent, a]
+            V[k, a] += S[k, a] * v[k]
+            Vr[k, a] += S[k, a] * v_r[k]
+            Ar[k, a] += S[k, a] * a_r[k]
+        _motion_cross(V[k], S[k], VS)
+        for a in range(6):
+            Ar[k, a] += VS[a] * v_r[k]
+        Y[k, NUM_LINK_PARAMETERS * n + k] = v_r[k]  # viscous friction
+    for k in range(n):
+        if not carries_body[k]:
+            continue
+        _to_link(R[k], o[k], V[k], VL)
+        _to_link(R[k], o[k], Vr[k], VrL)
+        _to_link(R[k], o[k], Ar[k], x)
+        _motion_cross(VL, VrL, t)
+        for a in range(6):
+            x[a] -= 0.5 * t[a]  # f = I (A_r − ½ V × V_r) + ½ (V ×* I V_r + V_r ×* I V)
+        for p in range(NUM_LINK_PARAMETERS):
+            theta[:] = 0.0
+            theta[p] = 1.0
+            _inertia_times(theta, x, f)
+            _inertia_times(theta, VrL, t)
+            _force_cross_add(VL, t, f, 0.5)
+            _inertia_times(theta, VL, t)
+            _force_cross_add(VrL, t, f, 0.5)
+            for a in range(3):  # back to the world origin, world axes
+                F[a] = R[k, a, 0] * f[3] + R[k, a, 1] * f[4] + R[k, a, 2] * f[5]
+                t[a] = R[k, a, 0] * f[0] + R[k, a, 1] * f[1] + R[k, a, 2] * f[2]
+            _cross_add(o[k], F, t, 1.0)
+            j = k
+            while j >= 0:
+                Y[j, NUM_LINK_PARAMETERS * k + p] = \
+                    S[j, 0] * t[0] + S[j, 1] * t[1] + S[j, 2] * t[2] + \
+                    S[j, 3] * F[0] + S[j, 4] * F[1] + S[j, 5] * F[2]
+                j = int(links[j, _PARENT])
 
 
 def tree_regressor(model, q, v, v_r, a_r):
@@ -427,47 +511,10 @@ def tree_regressor(model, q, v, v_r, a_r):
     for θ = `model.inertial_parameters()`, D the joint damping and C the
     Christoffel factorisation (Ṁ = C + Cᵀ, so Ṁ − 2C is skew). Units of θ's
     (see `inertial_parameters`); positions rad or m, v, v_r per s, a_r per s².
-
-    Spatial vectors about the world origin in world axes: joint motion S_k
-    ([z; o × z] revolute, [0; z] prismatic), V_k = V_p + S_k v_k, V_r,k =
-    V_r,p + S_k v_r,k, A_r,k = A_r,p + S_k a_r,k + V_k × S_k v_r,k with the
-    base's A_r = [0; −g]. Link k's wrench, in its own frame where I(θ_k) is
-    constant, is f_k = I A_r + ½ (V ×* I V_r + V_r ×* I V − I (V × V_r))
-    (Echeandia and Wensing's Christoffel-consistent body term); τ_j = S_jᵀ f_k
-    for j = k and its ancestors, one column per parameter of θ_k.
     """
-    q, v, v_r, a_r = (np.asarray(x, dtype=float) for x in (q, v, v_r, a_r))
-    n, P = model.num_velocities, NUM_LINK_PARAMETERS
-    links = model.links
-    R, o, z = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
-    tree_kinematics(q, links, R, o, z, np.empty((n, 3)), np.empty((n, 3, 3)))
-    parent = links[:, _PARENT].astype(int)
-    S, V, Vr, Ar = (np.zeros((n, 6)) for _ in range(4))
-    Y = np.zeros((n, model.num_parameters))
-    for k in range(n):
-        if links[k, _KIND] == REVOLUTE:
-            S[k] = np.concatenate([z[k], np.cross(o[k], z[k])])
-        else:
-            S[k, 3:6] = z[k]
-        if parent[k] < 0:
-            Ar[k, 3:6] = -model.gravity
-        else:
-            V[k], Vr[k], Ar[k] = V[parent[k]], Vr[parent[k]], Ar[parent[k]]
-        V[k] = V[k] + S[k] * v[k]
-        Vr[k] = Vr[k] + S[k] * v_r[k]
-        Ar[k] = Ar[k] + S[k] * a_r[k] + (_motion_cross_matrix(V[k]) @ S[k]) * v_r[k]
-        Y[k, P * n + k] = v_r[k]  # viscous friction
-    for k in np.flatnonzero(model.carries_body):
-        VL, VrL, AL = (_to_link(R[k], o[k], x) for x in (V[k], Vr[k], Ar[k]))
-        f = _inertia_columns(AL - 0.5 * _motion_cross_matrix(VL) @ VrL) + 0.5 * (
-            _force_cross_matrix(VL) @ _inertia_columns(VrL)
-            + _force_cross_matrix(VrL) @ _inertia_columns(VL))  # (6, 10), link axes
-        F = R[k] @ f[3:6]  # back to the world origin, world axes
-        t = R[k] @ f[0:3] + _cross_matrix(o[k]) @ F
-        j = k
-        while j >= 0:
-            Y[j, P * k:P * (k + 1)] = S[j, 0:3] @ t + S[j, 3:6] @ F
-            j = parent[j]
+    Y = np.empty((model.num_velocities, model.num_parameters))
+    tree_regressor_into(*(np.asarray(x, dtype=float) for x in (q, v, v_r, a_r)),
+                        model.links, model.gravity, model.carries_body, Y)
     return Y
 
 
