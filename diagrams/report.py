@@ -249,6 +249,60 @@ def _mobile_section(results):
     return lines
 
 
+# The swap matrix: each method (resolver + controller) on each robot, by scenario id.
+ROBOTS = ("planar 4-DOF arm", "mobile manipulator")
+SWAP_MATRIX = (
+    ("multi-priority resolver + Theorem 1 (nonlinear, exact model)",
+     ("planar_nonlinear", "mm_multipriority_nonlinear")),
+    ("multi-priority resolver + Theorem 2 (adaptive)",
+     ("planar_adaptive", "mm_multipriority_adaptive")),
+    ("EGPM + fuzzy planner + RANNC", ("planar_egpm_fuzzy_nn", "mm_egpm_fuzzy_nn_learning")),
+    ("DLS-GPM baseline (exact model)", ("planar_dls_gpm", "mm_dls_gpm")),
+)
+
+
+def matrix_scenarios():
+    """The matrix's scenario ids that are shipped, in table order."""
+    shipped = set(scenario_ids())
+    return [name for _, cells in SWAP_MATRIX for name in cells if name in shipped]
+
+
+def _matrix_cell(name, meta):
+    if meta is None:
+        return "—"
+    s = meta["metrics"]
+    parts = [f"`{name}`", f"RMS late {_num(s.get('rms_position_error_late'), '.1e')} m",
+             f"peak τ {_num(s.get('peak_torque'), '.1f')} N m",
+             f"chatter {_num(s.get('torque_chatter'), '.2g')} N m"]
+    if "min_support_force" in s:
+        parts.append(f"min N {_num(s.get('min_support_force'), '.1f')} N")
+    if not meta["completed"]:
+        event = meta["events"][0]["message"] if meta["events"] else "stopped"
+        parts.append(f"**stopped**: {event}")
+    return "<br>".join(parts)
+
+
+def swap_matrix_lines(metas):
+    """The markdown table of SWAP_MATRIX: one row per method, one column per
+    robot; each cell the scenario id and its per-step metrics (tracking RMS
+    over the last half of the run, peak torque, torque chatter, and on the
+    mobile robot the least support force), or — when the scenario is absent.
+
+    Args:
+        metas: scenario id → the run's meta.
+    """
+    lines = ["## Every method on every robot", "",
+             "Per-step metrics (every control step) of each method on each robot; "
+             "RMS late: position error over the last half of the run. The DLS-GPM "
+             "baseline and Theorem 1 use the exact model: a comparison of tracking with "
+             "them is not fair to the adaptive methods.", "",
+             "| method | " + " | ".join(ROBOTS) + " |", "|---|" + "---|" * len(ROBOTS)]
+    for method, cells in SWAP_MATRIX:
+        lines.append(f"| {method} | " + " | ".join(
+            _matrix_cell(name, metas.get(name)) for name in cells) + " |")
+    return lines + [""]
+
+
 def reproduce(out_dir="out", plots=True):
     """Runs every paper scenario, writes results, figures and out/report.md."""
     out_dir = Path(out_dir)
@@ -284,6 +338,15 @@ def reproduce(out_dir="out", plots=True):
         print(summary[0])
     if mobile:
         lines += _mobile_section(mobile)
+    metas = {name: meta for name, (_, meta) in {**results, **mobile}.items()}
+    for name in (n for n in matrix_scenarios() if n not in metas):
+        run = run_scenario(name, out_dir, plots=plots)
+        metas[run.scenario_id] = run.meta
+        figures[run.scenario_id] = run.figures
+        summary = summary_lines(run)
+        summaries += summary
+        print(summary[0])
+    lines += swap_matrix_lines(metas)
     for name, paths in figures.items():
         if paths:
             lines += [f"### {name}", ""]

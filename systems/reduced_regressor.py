@@ -23,10 +23,9 @@ homogeneous in its own arguments), so they hold without gravity too, which
 """
 
 import numpy as np
-import scipy.linalg
 from numba import njit
 
-from systems.rigid_body_tree import BaseParameters, tree_regressor_into
+from systems.rigid_body_tree import independent_columns, tree_regressor_into
 
 # Names of a link's inertial parameters, in `TreeModel.inertial_parameters` order.
 LINK_PARAMETER_NAMES = ("m", "m c_x", "m c_y", "m c_z", "I_xx", "I_xy", "I_xz", "I_yy",
@@ -55,27 +54,6 @@ def reduced_regressor_into(zeta, qdot, qdot_r, qddot_r, S_bar, Sdot_qdot_r, link
             for i in range(nv):
                 s += S_bar[i, a] * Y_tree[i, j]
             out[a, c] = s
-
-
-def independent_columns(Y, tolerance=1e-9):
-    """`BaseParameters` of the columns of a regressor Y stacked over states:
-    a QR with column pivoting of Y with its columns scaled to unit norm;
-    a column of norm ≤ tolerance · the largest is zero (round-off), and
-    |R_ii| ≤ tolerance · |R_00| counts as dependent (as
-    systems.rigid_body_tree.base_parameters does for the tree's Y)."""
-    Y = np.array(Y, dtype=float)
-    norms = np.linalg.norm(Y, axis=0)
-    zero = norms <= tolerance * norms.max()
-    scale = np.where(zero, 1.0, norms)
-    Y[:, zero] = 0.0
-    _, R, order = scipy.linalg.qr(Y / scale, mode="economic", pivoting=True)
-    r = int(np.sum(np.abs(np.diag(R)) > tolerance * abs(R[0, 0])))
-    kept, rest = order[:r], order[r:]
-    K = np.zeros((r, Y.shape[1]))
-    K[:, kept] = np.eye(r)
-    K[:, rest] = scipy.linalg.solve_triangular(R[:r, :r], R[:r, r:]) \
-        / scale[kept][:, None] * scale[rest][None, :]
-    return BaseParameters(np.sort(kept), K[np.argsort(kept)])
 
 
 class ReducedRegressor:

@@ -531,17 +531,14 @@ class BaseParameters:
         return Y[:, self.independent]
 
 
-def base_parameters(model, rng, samples=30, tolerance=1e-9):
-    """`BaseParameters` of a `TreeModel`, from a QR with column pivoting of Y
-    stacked at `samples` random states (q, v, v_r, a_r ~ N(0, 1), positions
-    uniform in ±π): once, at build time. A column whose norm is at most
-    tolerance times the largest is zero (rounding, as for the rotational
-    inertia of a prismatic link: ~1e-16); the others are scaled to unit norm,
-    and |R_ii| ≤ tolerance · |R_00| counts as dependent (Y is exact to ~1e-15
+def independent_columns(Y, tolerance=1e-9):
+    """`BaseParameters` of the columns of a regressor Y stacked over states:
+    a QR with column pivoting of Y with its columns scaled to unit norm. A
+    column whose norm is at most tolerance times the largest is zero
+    (rounding, as for the rotational inertia of a prismatic link: ~1e-16);
+    |R_ii| ≤ tolerance · |R_00| counts as dependent (Y is exact to ~1e-15
     relative, so 1e-9 leaves a wide margin either way)."""
-    n = model.num_velocities
-    Y = np.vstack([tree_regressor(model, rng.uniform(-np.pi, np.pi, n), *rng.normal(size=(3, n)))
-                   for _ in range(samples)])
+    Y = np.array(Y, dtype=float)
     norms = np.linalg.norm(Y, axis=0)
     zero = norms <= tolerance * norms.max()
     scale = np.where(zero, 1.0, norms)
@@ -552,7 +549,17 @@ def base_parameters(model, rng, samples=30, tolerance=1e-9):
     # Y_dep = Y_ind β: from R11 β_s = R12 in the scaled columns.
     beta = scipy.linalg.solve_triangular(R[:r, :r], R[:r, r:]) \
         / scale[independent][:, None] * scale[dependent][None, :]
-    K = np.zeros((r, model.num_parameters))
+    K = np.zeros((r, Y.shape[1]))
     K[:, independent] = np.eye(r)
     K[:, dependent] = beta
     return BaseParameters(np.sort(independent), K[np.argsort(independent)])
+
+
+def base_parameters(model, rng, samples=30, tolerance=1e-9):
+    """`BaseParameters` of a `TreeModel`, from a QR with column pivoting of Y
+    stacked at `samples` random states (q, v, v_r, a_r ~ N(0, 1), positions
+    uniform in ±π), by `independent_columns`: once, at build time."""
+    n = model.num_velocities
+    Y = np.vstack([tree_regressor(model, rng.uniform(-np.pi, np.pi, n), *rng.normal(size=(3, n)))
+                   for _ in range(samples)])
+    return independent_columns(Y, tolerance)

@@ -117,3 +117,22 @@ def test_planar_metrics_against_a_hand_computation():
     assert k["main_peak_late"] == pytest.approx(np.abs(e[k8 + 1:, :2]).max())
     assert k["q3_min_late"] == pytest.approx(0.45)
     np.testing.assert_allclose(k["estimate_error"], 0.5)
+
+
+def test_the_swap_matrix_shows_each_cells_metrics_and_says_where_a_run_stopped():
+    from diagrams.report import SWAP_MATRIX, swap_matrix_lines
+    done = {"completed": True, "events": [],
+            "metrics": {"rms_position_error_late": 1.26e-4, "peak_torque": 21.94,
+                        "torque_chatter": 0.024, "min_support_force": 72.1}}
+    stopped = {"completed": False, "events": [{"message": "at t = 1.7 s: castor lifts off"}],
+               "metrics": {"rms_position_error_late": 0.5, "peak_torque": 80.0,
+                           "torque_chatter": 3.0}}
+    (planar, mobile), (_, mobile_dls) = SWAP_MATRIX[0][1], SWAP_MATRIX[3][1]
+    lines = swap_matrix_lines({mobile: done, mobile_dls: stopped})
+    rows = [line for line in lines if line.startswith("| ") and not line.startswith("| method")]
+    assert len(rows) == len(SWAP_MATRIX)
+    cells = rows[0].split(" | ")
+    assert cells[1] == "—"  # the planar cell was not run
+    assert f"`{mobile}`" in cells[2] and "RMS late 1.3e-04 m" in cells[2]
+    assert "peak τ 21.9 N m" in cells[2] and "min N 72.1 N" in cells[2]
+    assert "**stopped**: at t = 1.7 s: castor lifts off" in rows[3]
