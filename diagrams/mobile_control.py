@@ -113,13 +113,14 @@ class Rannc:
     # (s; it is also evaluated at t = 0). A margin below 1 is a warning in meta.
     loop_margin_check_period: float = 0.01
 
-    def validate(self, field, num_objectives):
-        """ScenarioError naming `field`.<name>, with num_objectives secondary objectives."""
+    def validate(self, field, num_objectives, num_reduced=NUM_REDUCED):
+        """ScenarioError naming `field`.<name>, with num_objectives secondary
+        objectives and num_reduced rows of x_E (the robot's reduced speeds)."""
         require_positive(f"{field}.num_hidden", self.num_hidden)
         require_at_most(f"{field}.num_hidden", self.num_hidden, MAX_HIDDEN)
         require_nonnegative(f"{field}.seed", self.seed)
         for name in ("Lambda", "K_P", "K_I", "K"):
-            require_length(f"{field}.{name}", getattr(self, name), NUM_REDUCED)
+            require_length(f"{field}.{name}", getattr(self, name), num_reduced)
             require_positive(f"{field}.{name}", getattr(self, name))
         require_positive(f"{field}.gamma", self.gamma)
         require_positive(f"{field}.weight_scale", self.weight_scale)
@@ -160,11 +161,11 @@ class DlsGpm:
     # scenario's `objectives` (the paper's: tip_over, w2).
     objective: str = "tip_over"
 
-    def validate(self, field, num_objectives):
-        """ScenarioError naming `field`.<name>."""
+    def validate(self, field, num_objectives, num_reduced=NUM_REDUCED, task_dim=3):
+        """ScenarioError naming `field`.<name>, for task_dim end-effector rows."""
         require_nonnegative(f"{field}.alpha", self.alpha)
         for name in ("K_D", "K_P"):
-            require_length(f"{field}.{name}", getattr(self, name), 3)
+            require_length(f"{field}.{name}", getattr(self, name), task_dim)
             require_positive(f"{field}.{name}", getattr(self, name))
         require_positive(f"{field}.delta", self.delta)
         require_nonnegative(f"{field}.lambda_max", self.lambda_max)

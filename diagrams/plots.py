@@ -271,3 +271,37 @@ def _plot_objective_rows(arrays, meta, out_dir, stem):
     axes[0, 0].set_title(f"{stem}: objective rows (priority {2}–{e.shape[1] + 1})")
     axes[-1, 0].set_xlabel("t (s)")
     return [save_figure(fig, Path(out_dir) / f"{stem}_objective_rows.png")]
+
+
+def plot_planar_task_space(arrays, meta, out_dir, stem):
+    """Seed 000's methods on the planar arm: tip-position error, joint
+    torques, the secondary objectives and the arm with its tip paths."""
+    out_dir = Path(out_dir)
+    t, paths = arrays["t"], []
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for i, axis in enumerate("xy"):
+        ax.plot(t, arrays["task_error"][:, i], label=f"$e_{axis}$")
+    ax.set(xlabel="t (s)", ylabel="tip-position error (m)", title=f"{stem}: main task")
+    ax.legend(), ax.grid(alpha=0.3)
+    mark_events(ax, meta)
+    paths.append(save_figure(fig, out_dir / f"{stem}_main_task_error.png"))
+
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for j in range(arrays["tau"].shape[1]):
+        ax.plot(t, arrays["tau"][:, j], label=f"$\\tau_{j + 1}$")
+    ax.set(xlabel="t (s)", ylabel="torque (N m)", title=f"{stem}: joint torques")
+    ax.legend(ncol=4), ax.grid(alpha=0.3)
+    paths.append(save_figure(fig, out_dir / f"{stem}_torques.png"))
+
+    names = meta["info"]["objective_names"]
+    fig, axes = plt.subplots(len(names), 1, figsize=(6.5, 2.4 * len(names)), sharex=True,
+                             squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        ax.plot(t, objective_column(arrays, meta, name))
+        ax.set(ylabel=name.replace("_", " ")), ax.grid(alpha=0.3)
+        mark_events(ax, meta)
+    axes[-1, 0].set(xlabel="t (s)")
+    axes[0, 0].set(title=f"{stem}: secondary objectives")
+    paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
+    paths.append(_plot_planar_arm(arrays, out_dir, stem))
+    return paths

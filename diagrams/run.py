@@ -9,7 +9,9 @@ import numpy as np
 from diagrams.mobile import BuildMobileOpenLoopDiagram, MobileOpenLoopScenario, mobile_path
 from diagrams.mobile_control import BuildMobileControlDiagram, MobileControlScenario
 from diagrams.planar import BuildPlanarDiagram, PlanarScenario, planar_path
-from diagrams.plots import plot_mobile_control, plot_mobile_open_loop, plot_planar
+from diagrams.planar_task_space import BuildPlanarTaskSpaceDiagram, PlanarTaskSpaceScenario
+from diagrams.plots import (plot_mobile_control, plot_mobile_open_loop, plot_planar,
+                            plot_planar_task_space)
 from diagrams.scenario_io import ScenarioError, load_scenario, with_duration
 from diagrams.simulate import ResultsError, check_results_path, save_results, simulate
 from diagrams.visualization import (ACTUAL_COLOR, draw_path, save_replay, shared_meshcat,
@@ -70,6 +72,8 @@ KINDS = {
                                      plot_mobile_open_loop, mobile_path),
     "mobile_control": ScenarioKind(MobileControlScenario, BuildMobileControlDiagram,
                                    plot_mobile_control, mobile_path),
+    "planar_task_space": ScenarioKind(PlanarTaskSpaceScenario, BuildPlanarTaskSpaceDiagram,
+                                      plot_planar_task_space, planar_path),
 }
 SCHEMAS = {k: v.schema for k, v in KINDS.items()}
 

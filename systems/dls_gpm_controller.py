@@ -58,6 +58,10 @@ As printed, the closed loop with the exact model and λ = 0 is
 (zero only where q̇ = q̇_dls, whatever K_N: the printed law has V̄ q̇_dls, not
 V̄ q̇); the tests check this identity on the simulated plant.
 
+The law is written for any robot model with MobileManipulatorModel's
+interface (MODEL_INTERFACE): on the planar arm (systems.planar_arm_model)
+x is the tip position (2), S̄ = I and the objective is e.g. manipulability.
+
 One control step sets the model's state once (`MobileManipulatorModel`):
 x, J, J̇q̇, M and τ_g share the plant's position kinematics, and V̄ q̇_dls
 costs two more bias evaluations at shifted velocities.
@@ -69,11 +73,15 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.mobile_manipulator import NUM_POSITIONS, NUM_REDUCED
 from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.small_linalg import damped_right_pinv, smallest_singular_value
 
-TASK_DIM = 3
+# The methods and sizes of a robot model the controller reads.
+MODEL_INTERFACE = ("set_state", "calc_end_effector_position", "calc_reduced_jacobian",
+                   "calc_reduced_jacobian_bias", "calc_mass_matrix",
+                   "calc_gravity_generalized_forces", "calc_reduced_velocity_product", "S_bar",
+                   "num_positions", "num_velocities", "num_reduced", "task_dim",
+                   "reduced_speed_indices")
 
 # The paper's gains (Sec. IV).
 PAPER_ALPHA = 0.1
@@ -235,10 +243,13 @@ class DlsGpmController(LeafSystem):
     our choices).
 
     Args:
-        model: a systems.mobile_manipulator_model.MobileManipulatorModel (its
-            plant and private context are the controller's model; pass one of
-            its own — the controller sets the model's state at every step).
-            None builds one for the reference robot.
+        model: the robot's model, MODEL_INTERFACE: a
+            systems.mobile_manipulator_model.MobileManipulatorModel or a
+            systems.planar_arm_model.PlanarArmModel (its plant and private
+            context are the controller's model; pass one of its own — the
+            controller sets the model's state at every step). None builds one
+            for the reference mobile robot. Its sizes set the ports' (m task
+            rows, n reduced speeds; 3 and 5 below on the mobile robot).
         alpha: α ≥ 0, gradient-projection gain on ∂w/∂q (rad/s per N²/rad for w2).
         K_D: diagonal of K_D (1/s), scalar or 3 entries, > 0.
         K_P: diagonal of K_P (1/s²), scalar or 3 entries, > 0.
@@ -266,7 +277,8 @@ class DlsGpmController(LeafSystem):
         - task_velocity_error
         - null_space_velocity_error
 
-    ``plant_state`` is the plant's [ζ; ζ̇] (16); q̇ = ζ̇[3:8]. ``x_d``,
+    ``plant_state`` is the plant's [ζ; ζ̇] (16; q̇ = ζ̇[3:8]; the planar arm's
+    [q; q̇], 2n). ``x_d``,
     ``xdot_d``, ``xddot_d`` (3 each, m, m/s, m/s²), e.g. from
     EndEffectorTrajectory. ``objective_gradient`` ∂w/∂q (5) of the objective
     the GPM climbs at the same state, e.g. SecondaryObjectives'
@@ -285,10 +297,11 @@ class DlsGpmController(LeafSystem):
         super().__init__()
         if model is None:
             model = MobileManipulatorModel()
-        if not isinstance(model, MobileManipulatorModel):
-            raise ValueError(f"DlsGpmController: argument 'model' must be a "
-                             f"MobileManipulatorModel, got {type(model).__name__}")
-        m, n = TASK_DIM, NUM_REDUCED
+        missing = [name for name in MODEL_INTERFACE if not hasattr(model, name)]
+        if missing:
+            raise ValueError(f"DlsGpmController: argument 'model' ({type(model).__name__}) "
+                             f"has no {', '.join(missing)} (a robot model's interface)")
+        m, n = int(model.task_dim), int(model.num_reduced)
         self.alpha = _scalar("alpha", alpha, positive=False)
         self.K_D = _gain("K_D", K_D, m, positive=True)
         self.K_P = _gain("K_P", K_P, m, positive=True)
@@ -297,7 +310,9 @@ class DlsGpmController(LeafSystem):
         self.K_N = _gain("K_N", K_N, n, positive=False)
         self.control_period = _scalar("control_period", control_period, positive=True)
         self._model = model
-        nx = 2 * NUM_POSITIONS
+        self._nq = int(model.num_positions)
+        nx = self._nq + int(model.num_velocities)
+        self._speeds = self._nq + np.asarray(model.reduced_speed_indices, dtype=np.int64)
 
         self._state_port = self.DeclareVectorInputPort("plant_state", nx)
         self._xd_port = self.DeclareVectorInputPort("x_d", m)
@@ -329,9 +344,9 @@ class DlsGpmController(LeafSystem):
     def _update(self, context, discrete_state):
         """One step of the law at the inputs' values (module docstring)."""
         state = self._state_port.Eval(context)
-        qdot = state[NUM_POSITIONS + 3:]
+        qdot = state[self._speeds]
         model = self._model
-        model.set_state(state[:NUM_POSITIONS], qdot)
+        model.set_state(state[:self._nq], qdot)
         J = model.calc_reduced_jacobian()
         np.subtract(model.calc_end_effector_position(), self._xd_port.Eval(context), out=self._e)
         dls_gpm_resolve(J, model.calc_reduced_jacobian_bias(), self._e,

@@ -42,7 +42,18 @@ class MobileManipulatorModel:
     the velocities v ± S̄w; the methods that read velocities afterwards put
     ζ̇ = S̄ q̇ back first, so every method answers at the state that was set.
     Not thread-safe.
+
+    Sizes, the interface the task-space controllers read (shared with
+    systems.planar_arm_model.PlanarArmModel): num_positions nζ = 8,
+    num_velocities 8, num_reduced n = 5, task_dim m = 3 (x = p_WE),
+    reduced_speed_indices (q̇ = ζ̇[indices]).
     """
+
+    num_positions = num_velocities = NUM_POSITIONS
+    num_reduced = NUM_REDUCED
+    task_dim = 3
+    # q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] = ζ̇[3:8].
+    reduced_speed_indices = np.arange(NUM_POSITIONS - NUM_REDUCED, NUM_POSITIONS)
 
     def __init__(self, params=REFERENCE_ROBOT, plant=None):
         params.validate()
