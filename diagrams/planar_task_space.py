@@ -276,4 +276,7 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None):
             "objective_names": list(objective_set.names),
             "task_error_meaning": "end-effector position error x - x_d (m)"}
     return BuiltDiagram(diagram, plant, loggers, np.concatenate([scenario.q0, scenario.v0]),
-                        info, checks, {"controller": controller}, step_loggers=step_loggers)
+                        info, checks, {"controller": controller, "objectives": objectives,
+                                       **({"resolver": resolver} if isinstance(g, Rannc)
+                                          else {})},
+                        step_loggers=step_loggers)
