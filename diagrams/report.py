@@ -257,7 +257,8 @@ SWAP_MATRIX = (
     ("multi-priority resolver + Theorem 2 (adaptive)",
      ("planar_adaptive", "mm_multipriority_adaptive")),
     ("EGPM + fuzzy planner + RANNC", ("planar_egpm_fuzzy_nn", "mm_egpm_fuzzy_nn_learning")),
-    ("DLS-GPM baseline (exact model)", ("planar_dls_gpm", "mm_dls_gpm")),
+    ("DLS-GPM baseline (exact model; on the mobile robot with our K_N and α)",
+     ("planar_dls_gpm", "mm_dls_gpm_tuned")),
 )
 
 
