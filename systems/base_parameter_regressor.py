@@ -17,7 +17,7 @@ PlanarRegressor) does not describe.
 import numpy as np
 
 from systems.rigid_body_tree import (NUM_LINK_PARAMETERS, TreeModel, base_parameters,
-                                     tree_regressor_into)
+                                     tree_regressor)
 
 # The 10 inertial parameters of a link, in `TreeModel.inertial_parameters`' order.
 LINK_PARAMETER_NAMES = ("m", "m c_x", "m c_y", "m c_z", "I_xx", "I_xy", "I_xz", "I_yy", "I_yz",
@@ -42,7 +42,6 @@ class BaseParameterRegressor:
         self.base = base_parameters(self.model, np.random.default_rng(seed))
         n = self.model.num_velocities
         self.num_parameters = len(self.base.independent)
-        self._Y = np.empty((n, self.model.num_parameters))
         self._zero = np.zeros(n)
         self._no_gravity = np.zeros(3)
         # The body each velocity's link carries (a joint's child), for the names.
@@ -70,10 +69,7 @@ class BaseParameterRegressor:
         return names
 
     def __call__(self, q, qd, qd_r, qdd_r):
-        model = self.model
-        tree_regressor_into(q, qd, qd_r, qdd_r, model.links, model.gravity,
-                            model.carries_body, self._Y)
-        return self._Y[:, self.base.independent]
+        return tree_regressor(self.model, q, qd, qd_r, qdd_r)[:, self.base.independent]
 
     def mass_matrix_metric(self, a):
         """The metric `mass_times` takes for parameters θ_b: θ_b itself."""
@@ -81,7 +77,5 @@ class BaseParameterRegressor:
 
     def mass_times(self, q, w, metric):
         """M(q) w = Y_b(q, 0, 0, w) θ_b with gravity off, metric = θ_b."""
-        model = self.model
-        tree_regressor_into(q, self._zero, self._zero, np.asarray(w, dtype=float), model.links,
-                            self._no_gravity, model.carries_body, self._Y)
-        return self._Y[:, self.base.independent] @ metric
+        Y = tree_regressor(self.model, q, self._zero, self._zero, w, gravity=self._no_gravity)
+        return Y[:, self.base.independent] @ metric

@@ -420,7 +420,7 @@ def _to_link(R, o, x):
     return np.concatenate([R.T @ x[0:3], R.T @ (x[3:6] + _cross_matrix(x[0:3]) @ o)])
 
 
-def tree_regressor(model, q, v, v_r, a_r):
+def tree_regressor(model, q, v, v_r, a_r, gravity=None):
     """The Slotine–Li regressor Y(q, v, v_r, a_r) (n, 10 n + n) of a `TreeModel`:
 
         Y θ = M(q) a_r + C(q, v) v_r − τ_g(q) + D v_r
@@ -428,6 +428,7 @@ def tree_regressor(model, q, v, v_r, a_r):
     for θ = `model.inertial_parameters()`, D the joint damping and C the
     Christoffel factorisation (Ṁ = C + Cᵀ, so Ṁ − 2C is skew). Units of θ's
     (see `inertial_parameters`); positions rad or m, v, v_r per s, a_r per s².
+    `gravity` (3,) m/s² in place of the model's (zeros: M a_r + C v_r + D v_r).
 
     Spatial vectors about the world origin in world axes: joint motion S_k
     ([z; o × z] revolute, [0; z] prismatic), V_k = V_p + S_k v_k, V_r,k =
@@ -451,7 +452,7 @@ def tree_regressor(model, q, v, v_r, a_r):
         else:
             S[k, 3:6] = z[k]
         if parent[k] < 0:
-            Ar[k, 3:6] = -model.gravity
+            Ar[k, 3:6] = -(model.gravity if gravity is None else gravity)
         else:
             V[k], Vr[k], Ar[k] = V[parent[k]], Vr[parent[k]], Ar[parent[k]]
         V[k] = V[k] + S[k] * v[k]
