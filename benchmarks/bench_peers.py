@@ -360,9 +360,10 @@ def agreement_table(errors, tight, config):
         passed &= ok
         print(f"| \\|e_{name} − e_Drake\\| | " + " | ".join(f"{d:.2g} m" for d in diff)
               + f" | {'PASS' if ok else 'FAIL'} |")
+    own = (f"at {config.accuracy:g}" if config.use_error_control
+           else f"fixed step {config.max_step_size:g} s")
     print(f"\nDistance to Drake with {TIGHT_DRAKE.integration_scheme} at accuracy "
-          f"{TIGHT_DRAKE.accuracy:g} (the scenario: {config.integration_scheme} at "
-          f"{config.accuracy:g}):\n")
+          f"{TIGHT_DRAKE.accuracy:g} (the scenario: {config.integration_scheme} {own}):\n")
     print("| run | " + " | ".join(f"t = {t:g} s" for t in CHECK_TIMES) + " |\n"
           + "|---|" + "---|" * len(CHECK_TIMES))
     for name, e in errors.items():

@@ -12,6 +12,7 @@ import typing
 
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
@@ -190,6 +191,12 @@ class PlanarScenario(Scenario):
     kind: str = "planar"
     # The paper's runs: 8 s.
     duration: float = 8.0
+    # Fixed-step RK3 at 1 ms (steps also end at the control samples). Drake's
+    # error-controlled RK3 at accuracy 1e-4 takes exactly these steps on the
+    # shipped planar runs (no rejected or shortened step), so the results are
+    # the same to the bit, without the error estimate and step-size logic.
+    simulator_config: SimulatorConfig = dc.field(default_factory=lambda: SimulatorConfig(
+        max_step_size=0.001, use_error_control=False))
     # The arm's links (their number n sets the length of q0, v0, K and Γ).
     arm: PlanarArmConfig = dc.field(default_factory=PlanarArmConfig)
     # Initial joint angles (rad) and speeds (rad/s).
