@@ -24,6 +24,9 @@ class RunMonitor:
         self._plant = plant
         self._state = plant_context.get_continuous_state_vector()
         self._nq = plant.num_positions()
+        # v as a read-only view of the context's state (it follows every step:
+        # no copy and no call into Drake per step).
+        self._v = self._state.value()[self._nq:]
         self._max_speed = max_speed
         self._max_speed_sq = max_speed ** 2
         self._names = speed_names
@@ -34,10 +37,9 @@ class RunMonitor:
     def __call__(self, root_context):
         if self.interrupt is not None:
             return self._fail(root_context, self.interrupt)
-        x = self._state.CopyToVector()
-        v = x[self._nq:]
-        if not v @ v <= self._max_speed_sq:  # else every |v_i| ≤ max; NaN fails
-            event = self._divergence(x)
+        v = self._v
+        if not v.dot(v) <= self._max_speed_sq:  # else every |v_i| ≤ max; NaN fails
+            event = self._divergence(self._state.CopyToVector())
             if event is not None:
                 return self._fail(root_context, event)
         for check in self._checks:
