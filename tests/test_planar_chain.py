@@ -2,11 +2,14 @@
 independent model, the tree's base-parameter regressor against the plant's
 inverse dynamics, short closed-loop runs on 3 and 8 links, and bad link data."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import MultibodyForces
+from pydrake.systems.analysis import SimulatorConfig
 
 from diagrams.planar import PAPER_GAMMA, BuildPlanarDiagram, role_sizes
 from diagrams.planar_chain import chain_arm, chain_gamma, chain_scenario
@@ -194,3 +197,19 @@ def test_model_error_scales_the_chains_links(tmp_path):
     plant = BuildPlanarDiagram(scenario).plant
     expected = sum(scenario.arm.masses) + scenario.arm.masses[-1] + 0.5
     assert plant.CalcTotalMass(plant.CreateDefaultContext()) == pytest.approx(expected, rel=1e-14)
+
+
+@pytest.mark.parametrize("name", ["planar_adaptive", "planar_adaptive_6link"])
+def test_fixed_step_rk3_is_the_error_controlled_run(name):
+    """The planar default, one fixed RK3 step per control period, reproduces
+    Drake's error-controlled RK3 at 1e-4 to the bit (that integrator takes
+    exactly these steps here)."""
+    _, scenario = load_scenario(name, SCHEMAS)
+    assert not scenario.simulator_config.use_error_control
+    assert scenario.simulator_config.max_step_size == scenario.control_period
+    runs = []
+    for config in (scenario.simulator_config, SimulatorConfig()):
+        short = dataclasses.replace(scenario, duration=0.5, simulator_config=config)
+        runs.append(simulate(BuildPlanarDiagram(short), short, name, quiet=True)[0])
+    for key in runs[0]:
+        np.testing.assert_array_equal(runs[0][key], runs[1][key], err_msg=key)
