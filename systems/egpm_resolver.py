@@ -260,7 +260,9 @@ def transport_null_basis(J, Z_prev, Z, J_pinv):
                 for b in range(p):
                     s -= 0.5 * G[a, b] * Z[b, k]
                 T[a, k] = s
-        Z[:, :] = T
+        for a in range(p):  # Z ← T (a loop: a slice assignment compiles a shape check's message)
+            for k in range(n):
+                Z[a, k] = T[a, k]
         if last:
             return True
         last = err < 4e-8  # one more step brings 1 − σ from ≤ 2e-8 to round-off

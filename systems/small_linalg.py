@@ -146,7 +146,10 @@ def svd_pinv_into(A, out, rcond=1e-15):
         if sigma[j] > 0.0:
             for k in range(n):
                 Vt[j, k] = W[k, j] / sigma[j]
-    pinv_from_svd(V, sigma, Vt, rcond * sigma.max(), out)
+    largest = 0.0
+    for j in range(m):
+        largest = max(largest, sigma[j])
+    pinv_from_svd(V, sigma, Vt, rcond * largest, out)
 
 
 @njit(cache=True)
