@@ -386,14 +386,16 @@ def _cross_matrix(a):
 
 def _motion_cross_matrix(x):
     """x× of a motion vector x = [ω; v]: x × y = [ω × ω_y; ω × v_y + v × ω_y]."""
-    w, v = _cross_matrix(x[0:3]), _cross_matrix(x[3:6])
-    return np.block([[w, np.zeros((3, 3))], [v, w]])
+    X = np.zeros((6, 6))
+    X[0:3, 0:3] = X[3:6, 3:6] = _cross_matrix(x[0:3])
+    X[3:6, 0:3] = _cross_matrix(x[3:6])
+    return X
 
 
 def _force_cross_matrix(x):
-    """x×* of a motion x = [ω; v] acting on a force f = [n; F]: [ω × n + v × F; ω × F]."""
-    w, v = _cross_matrix(x[0:3]), _cross_matrix(x[3:6])
-    return np.block([[w, v], [np.zeros((3, 3)), w]])
+    """x×* = −(x×)ᵀ of a motion x = [ω; v] acting on a force f = [n; F]:
+    [ω × n + v × F; ω × F]."""
+    return -_motion_cross_matrix(x).T
 
 
 def _inertia_columns(x):
@@ -404,9 +406,8 @@ def _inertia_columns(x):
     w, v = x[0:3], x[3:6]
     columns = np.zeros((6, NUM_LINK_PARAMETERS))
     columns[3:6, 0] = v
-    for a, e in enumerate(np.eye(3)):
-        columns[0:3, 1 + a] = np.cross(e, v)
-        columns[3:6, 1 + a] = np.cross(w, e)
+    columns[0:3, 1:4] = -_cross_matrix(v)  # h × v = −v × h
+    columns[3:6, 1:4] = _cross_matrix(w)
     columns[0, [4, 5, 6]] = w  # J = [[I_xx, I_xy, I_xz], [I_xy, I_yy, I_yz], [I_xz, I_yz, I_zz]]
     columns[1, [5, 7, 8]] = w
     columns[2, [6, 8, 9]] = w
@@ -416,7 +417,7 @@ def _inertia_columns(x):
 def _to_link(R, o, x):
     """A motion [ω; v_O] about the world origin, world axes → about the link
     origin o in the link axes R: [Rᵀ ω; Rᵀ (v_O + ω × o)]."""
-    return np.concatenate([R.T @ x[0:3], R.T @ (x[3:6] + np.cross(x[0:3], o))])
+    return np.concatenate([R.T @ x[0:3], R.T @ (x[3:6] + _cross_matrix(x[0:3]) @ o)])
 
 
 def tree_regressor(model, q, v, v_r, a_r):
@@ -446,7 +447,7 @@ def tree_regressor(model, q, v, v_r, a_r):
     Y = np.zeros((n, model.num_parameters))
     for k in range(n):
         if links[k, _KIND] == REVOLUTE:
-            S[k] = np.concatenate([z[k], np.cross(o[k], z[k])])
+            S[k] = np.concatenate([z[k], _cross_matrix(o[k]) @ z[k]])
         else:
             S[k, 3:6] = z[k]
         if parent[k] < 0:
