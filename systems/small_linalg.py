@@ -90,12 +90,17 @@ def damped_right_pinv(A, damping_sq, out):
     for i in range(m):
         G[i, i] += damping_sq
     X = np.empty((m, n))
-    if cholesky_solve(G, np.ascontiguousarray(A), X):
+    A_c = np.ascontiguousarray(A)
+    if cholesky_solve(G, A_c, X):
         for i in range(n):
             for j in range(m):
                 out[i, j] = X[j, i]
     else:
-        svd_pinv_into(A, out)
+        P = np.empty((n, m))  # contiguous: one compiled signature of the fallback
+        svd_pinv_into(A_c, P)
+        for i in range(n):
+            for j in range(m):
+                out[i, j] = P[i, j]
 
 
 @njit(cache=True)
