@@ -18,7 +18,7 @@ import typing
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
 from diagrams.mobile_multipriority import (REDUCED_SPEEDS, AddTaskReferences, MultiPriority,
@@ -27,27 +27,27 @@ from diagrams.mobile_multipriority import (REDUCED_SPEEDS, AddTaskReferences, Mu
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileRun, mobile_info,
                              mobile_loggers, mobile_step_ports)
 from diagrams.monitors import LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck
-from diagrams.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES, RoleError,
-                           check_role, present_outputs)
+from diagrams.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES,
+                           present_outputs)
+from diagrams.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain, AddGivenOrNamed,
+                                        AddObjectives, CheckGivenSystems)
 from diagrams.scenario_io import (ScenarioError, require_at_most, require_choice,
                                   require_length, require_nonnegative, require_positive)
 from diagrams.simulate import BuiltDiagram
 from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, draw_path
-from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
-                                                effective_gains)
 from systems.dls_gpm_controller import (PAPER_ALPHA, PAPER_DELTA, PAPER_K_D, PAPER_K_P,
                                         PAPER_LAMBDA_MAX)
-from systems.egpm_resolver import NULL_SPACE_CONTINUITY, EgpmResolver
+from systems.egpm_resolver import NULL_SPACE_CONTINUITY
 from systems.end_effector_trajectory import (EndEffectorPath, EndEffectorTrajectory,
                                              end_effector_path)
-from systems.fuzzy_self_motion_planner import DISTRIBUTIONS, FuzzySelfMotionPlanner
+from systems.fuzzy_self_motion_planner import DISTRIBUTIONS
 from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
 from systems.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI
 from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.secondary_objectives import (OBJECTIVE_SPECS, ManipulabilitySpec, ObjectiveModel,
-                                          ObjectiveSet, ObjectiveSpec, SecondaryObjectives,
-                                          TipOverSpec, build_objectives, check_objective_specs)
+                                          ObjectiveSet, ObjectiveSpec, TipOverSpec,
+                                          build_objectives, check_objective_specs)
 from systems.small_linalg import smallest_singular_value
 from systems.support_forces import QuasiStaticSupport, tip_over_objective
 from systems.task_space_error import TaskSpaceError
@@ -366,19 +366,11 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     Returns:
         a diagrams.simulate.BuiltDiagram.
     """
-    rannc = isinstance(scenario.controller, Rannc)
     roles = CONTROLLER_ROLES[scenario.controller.name]
     given = {"trajectory": trajectory, "resolver": resolver, "planner": planner,
              "controller": controller, "objectives": objectives}
     # (With !MultiPriority the sizes build the regressor: only when a system is given.)
-    sizes = role_sizes(scenario) if any(s is not None for s in given.values()) else None
-    for role, system in given.items():
-        if system is None:
-            continue
-        if role not in roles:
-            raise RoleError(f"{role}: controller {scenario.controller.name!r} has no {role} "
-                            f"role (roles: {', '.join(roles)})")
-        check_role(roles[role], system, sizes)
+    CheckGivenSystems(given, roles, lambda: role_sizes(scenario), scenario.controller.name)
     builder = DiagramBuilder()
     plant, wheels, support, params, visualizer = AddMobilePlant(
         builder, scenario.robot, scenario.drift_rate, scenario.lift_off_threshold, meshcat,
@@ -390,12 +382,10 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     kinematics = ClosedFormKinematics(params)
     h = scenario.control_period
     p = scenario.path
-    if trajectory is None:
-        trajectory = builder.AddNamedSystem("end_effector_trajectory", EndEffectorTrajectory(
-            p0=tuple(p.start), speed=p.speed, amplitude_y=p.amplitude_y, rate_y=p.rate_y,
-            amplitude_z=p.amplitude_z, rate_z=p.rate_z))
-    else:
-        trajectory = builder.AddSystem(trajectory)
+    trajectory = AddGivenOrNamed(builder, trajectory, "end_effector_trajectory",
+                                 lambda: EndEffectorTrajectory(
+                                     p0=tuple(p.start), speed=p.speed, amplitude_y=p.amplitude_y,
+                                     rate_y=p.rate_y, amplitude_z=p.amplitude_z, rate_z=p.rate_z))
     if meshcat is not None:
         desired = [end_effector_path(t, tuple(p.start), p.speed, p.amplitude_y, p.rate_y,
                                      p.amplitude_z, p.rate_z)[0]
@@ -405,16 +395,9 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
             meshcat, "actual", lambda x: kinematics(x[:plant.num_positions()])[0],
             plant.num_positions() + plant.num_velocities()))
         builder.Connect(state, trail.get_input_port())
-    if objectives is None:
-        objective_set = MakeObjectiveSet(scenario)
-        objective_names = objective_set.names
-        objectives = builder.AddNamedSystem("secondary_objectives", SecondaryObjectives(
-            objective_set, plant.num_positions(), plant.num_velocities()))
-    else:
-        objective_names = getattr(objectives, "objective_names",
-                                  [f"objective_{i + 1}" for i in range(sizes["n_s"])])
-        objectives = builder.AddSystem(objectives)
-    builder.Connect(measured, objectives.GetInputPort("plant_state"))
+    objectives, objective_names = AddObjectives(builder, objectives,
+                                                lambda: MakeObjectiveSet(scenario), plant,
+                                                measured, len(scenario.objectives))
     builder.Connect(support.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
@@ -423,64 +406,17 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     for name in ("x_d", "xdot_d"):
         builder.Connect(trajectory.GetOutputPort(name), errors.GetInputPort(name))
 
-    extra_logs = {}
     checks = [MakeLiftOffCheck(support, scenario.lift_off_check_period)]
     g = scenario.controller
-    if rannc:
-        speeds = np.zeros((NUM_REDUCED, plant.num_positions() + plant.num_velocities()))
-        speeds[np.arange(NUM_REDUCED), plant.num_positions() + np.array(REDUCED_SPEEDS)] = 1.0
-        select = builder.AddNamedSystem("reduced_speeds", MatrixGain(speeds))
-        builder.Connect(measured, select.get_input_port())
-        limits = g.self_motion_speed_scale * np.asarray(params.speed_limits, float)
-        if planner is None:
-            planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
-                g.planner_weights, -limits, limits, distribution=g.planner_distribution))
-        else:
-            planner = builder.AddSystem(planner)
-        builder.Connect(objectives.GetOutputPort("safety_margins"),
-                        planner.GetInputPort("safety_margins"))
-        builder.Connect(objectives.GetOutputPort("objective_gradients"),
-                        planner.GetInputPort("objective_gradients"))
-        builder.Connect(select.get_output_port(), planner.GetInputPort("joint_speeds"))
-        if resolver is None:
-            resolver = builder.AddNamedSystem("egpm_resolver", EgpmResolver(
-                kinematics, [1] * len(scenario.objectives), plant.num_positions(),
-                plant.num_velocities(), REDUCED_SPEEDS, h, g.null_space_continuity,
-                xddot_sd_filter_time_constant=g.xddot_sd_filter_time_constant))
-        else:
-            resolver = builder.AddSystem(resolver)
-        builder.Connect(measured, resolver.GetInputPort("plant_state"))
-        for name in ("x_d", "xdot_d", "xddot_d"):
-            builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
-        builder.Connect(planner.GetOutputPort("self_motion_velocities"),
-                        resolver.GetInputPort("self_motion_velocities"))
-        builder.Connect(objectives.GetOutputPort("objective_gradients"),
-                        resolver.GetInputPort("objective_gradients"))
-        inputs = None if g.inputs == "paper" else NetworkInputs.normalised(
-            plant.num_positions(), REDUCED_SPEEDS, [PHI], range(ARM.start, ARM.stop),
-            params.speed_limits, g.velocity_scale, g.acceleration_scale)
-        if controller is None:
-            controller = builder.AddNamedSystem("rannc", AdaptiveNeuralController(
-                plant.num_positions(), REDUCED_SPEEDS, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
-                g.gamma, g.weight_scale, g.seed, h, boundary_layer=g.boundary_layer,
-                adapt=g.adapt, inputs=inputs))
-        else:
-            controller = builder.AddSystem(controller)
-        builder.Connect(measured, controller.GetInputPort("plant_state"))
-        for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
-            builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
-        checks.append(LoopMarginCheck(
-            MobileManipulatorModel(params, plant), resolver, plant, REDUCED_SPEEDS,
-            EXTENDED_TASK_ROWS, effective_gains(g.K_P, g.K, g.boundary_layer), h,
-            g.loop_margin_check_period))
-        extra_logs = {
-            **present_outputs(roles["resolver"], resolver),
-            "x_E": resolver.GetOutputPort("x_E"),
-            "x_Ed": resolver.GetOutputPort("x_Ed"),
-            "self_motion_velocities": planner.GetOutputPort("self_motion_velocities"),
-            **present_outputs(roles["planner"], planner),
-            **present_outputs(roles["controller"], controller),
-        }
+    if isinstance(g, Rannc):
+        chain = AddEgpmRanncChain(
+            builder, g, plant, kinematics, measured, trajectory, objectives, REDUCED_SPEEDS,
+            params.speed_limits, h, headings=[PHI], joints=range(ARM.start, ARM.stop),
+            margin_model=MobileManipulatorModel(params, plant), rows=EXTENDED_TASK_ROWS,
+            selector_name="reduced_speeds", roles=roles, resolver=resolver, planner=planner,
+            controller=controller)
+        controller, extra_logs = chain.controller, chain.logged
+        checks += chain.checks
     elif isinstance(g, MultiPriority):
         controller, extra_logs, mp_info = _add_multipriority(
             builder, scenario, measured, trajectory, resolver, controller)
@@ -488,27 +424,10 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
             MobileManipulatorModel(params, plant), None, plant, REDUCED_SPEEDS,
             ["q̇_L", "q̇_R", "q̇_1", "q̇_2", "q̇_3"], g.K, h, g.loop_margin_check_period))
     else:
-        from systems.dls_gpm_controller import DlsGpmController
-        d = scenario.controller
-        if controller is None:
-            controller = builder.AddNamedSystem("dls_gpm", DlsGpmController(
-                MobileManipulatorModel(params), alpha=d.alpha, K_D=d.K_D, K_P=d.K_P,
-                delta=d.delta, lambda_max=d.lambda_max, K_N=d.K_N, control_period=h))
-        else:
-            controller = builder.AddSystem(controller)
-        if d.objective not in objective_names:
-            raise ScenarioError(f"field 'controller.objective': {d.objective!r} is not one of the "
-                                f"objectives ({', '.join(objective_names)})")
-        gradient = f"{d.objective}_gradient"
-        if not objectives.HasOutputPort(gradient):
-            raise RoleError(f"objectives: no output port {gradient!r} (controller.objective is "
-                            f"{d.objective!r})")
-        builder.Connect(objectives.GetOutputPort(gradient),
-                        controller.GetInputPort("objective_gradient"))
-        builder.Connect(measured, controller.GetInputPort("plant_state"))
-        for name in ("x_d", "xdot_d", "xddot_d"):
-            builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
-        extra_logs = present_outputs(roles["controller"], controller)
+        chain = AddDlsGpmController(builder, g, MobileManipulatorModel(params), measured,
+                                    trajectory, objectives, objective_names, h, roles=roles,
+                                    controller=controller)
+        controller, extra_logs = chain.controller, chain.logged
     actuation = controller.GetOutputPort("actuation")
     ConnectActuation(builder, AppliedActuation(builder, actuation, scenario.model_error, h),
                      plant, wheels)

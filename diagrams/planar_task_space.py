@@ -23,26 +23,24 @@ import typing
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain
+from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
 from diagrams.mobile_control import DlsGpm, Rannc
-from diagrams.monitors import LoopMarginCheck, MakeSingularityCheck
+from diagrams.monitors import MakeSingularityCheck
 from diagrams.planar import PlanarArmConfig, AddPlanarPlant
+from diagrams.roles import PLANAR_DLS_GPM_ROLES, PLANAR_TASK_SPACE_ROLES
 from diagrams.scenario_base import Scenario
 from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
                                   require_positive)
 from diagrams.simulate import BuiltDiagram
+from diagrams.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain, AddGivenOrNamed,
+                                        AddObjectives, CheckGivenSystems)
 from diagrams.uncertainty import AppliedActuation, MeasuredState
-from systems.adaptive_neural_controller import (AdaptiveNeuralController, NetworkInputs,
-                                                effective_gains)
-from systems.dls_gpm_controller import DlsGpmController
-from systems.egpm_resolver import EgpmResolver
-from systems.fuzzy_self_motion_planner import FuzzySelfMotionPlanner
 from systems.planar_arm_model import TASK_DIM, PlanarArmModel
 from systems.secondary_objectives import (OBJECTIVE_SPECS, JointLimitsSpec, ManipulabilitySpec,
-                                          ObjectiveModel, ObjectiveSpec, SecondaryObjectives,
-                                          build_objectives, check_objective_specs)
+                                          ObjectiveModel, ObjectiveSpec, build_objectives,
+                                          check_objective_specs)
 from systems.small_linalg import smallest_singular_value
 from systems.task_space_error import TaskSpaceError
 from systems.task_trajectories import TaskReferences, TaskTrajectories
@@ -162,18 +160,41 @@ def objective_model(scenario, model):
         joint_lower=list(scenario.joint_lower), joint_upper=list(scenario.joint_upper))
 
 
-def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None):
+def role_sizes(scenario):
+    """The symbols of diagrams.roles.PLANAR_TASK_SPACE_ROLES (and
+    PLANAR_DLS_GPM_ROLES) for this scenario: nx = 2 n plant state entries, n
+    joints, m = 2 tip rows, n_s = n − 2 secondary objectives, n_c = 3 entries
+    of the objectives' support_forces input (left unconnected on the arm)."""
+    n = scenario.arm.num_links
+    return {"nx": 2 * n, "n": n, "m": TASK_DIM, "n_s": len(scenario.objectives), "n_c": 3}
+
+
+# The roles of each controller's diagram, by the controller's name.
+CONTROLLER_ROLES = {Rannc.name: PLANAR_TASK_SPACE_ROLES, DlsGpm.name: PLANAR_DLS_GPM_ROLES}
+
+
+def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
+                                planner=None, controller=None, objectives=None):
     """Wires the scenario's controller (module doc) to the planar arm, with
     the task error, objectives and controller outputs logged.
 
     Args:
         scenario: a validated PlanarTaskSpaceScenario.
         meshcat: not supported here (None).
+        trajectory, resolver, planner, controller, objectives: systems used
+            instead of the ones the scenario names, each with the ports of its
+            role in diagrams.roles.PLANAR_TASK_SPACE_ROLES (controller:
+            !Rannc) or PLANAR_DLS_GPM_ROLES (controller: !DlsGpm, which has no
+            planner or resolver), sizes by role_sizes, checked here (RoleError).
     Returns:
         a diagrams.simulate.BuiltDiagram.
     """
     if meshcat is not None:
         raise ScenarioError("kind 'planar_task_space': --meshcat is not supported yet")
+    roles = CONTROLLER_ROLES[scenario.controller.name]
+    CheckGivenSystems({"trajectory": trajectory, "resolver": resolver, "planner": planner,
+                       "controller": controller, "objectives": objectives}, roles,
+                      lambda: role_sizes(scenario), scenario.controller.name)
     builder = DiagramBuilder()
     plant, _ = AddPlanarPlant(builder, scenario)
     n = plant.num_velocities()
@@ -183,15 +204,17 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None):
     h = scenario.control_period
     measured = MeasuredState(builder, plant, scenario.model_error, h, scenario.duration)
     c = scenario.path
-    trajectory = builder.AddNamedSystem("task_trajectories", TaskTrajectories(
+    trajectory = AddGivenOrNamed(builder, trajectory, "task_trajectories", lambda: TaskTrajectories(
         TaskReferences([TASK_DIM], [c.offset], [c.radius], [c.rate])))
-    try:
-        objective_set = build_objectives(scenario.objectives, objective_model(scenario, model))
-    except ValueError as e:
-        raise ScenarioError(f"field 'objectives': {e}") from None
-    objectives = builder.AddNamedSystem("secondary_objectives",
-                                        SecondaryObjectives(objective_set, n, n))
-    builder.Connect(measured, objectives.GetInputPort("plant_state"))
+
+    def objective_set():
+        try:
+            return build_objectives(scenario.objectives, objective_model(scenario, model))
+        except ValueError as e:
+            raise ScenarioError(f"field 'objectives': {e}") from None
+
+    objectives, objective_names = AddObjectives(builder, objectives, objective_set, plant,
+                                                measured, len(scenario.objectives))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
         model.kinematics, n, n, speeds, task_dim=TASK_DIM))
     builder.Connect(plant.get_state_output_port(), errors.GetInputPort("plant_state"))
@@ -199,55 +222,18 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None):
         builder.Connect(trajectory.GetOutputPort(name), errors.GetInputPort(name))
 
     g = scenario.controller
-    checks = []
     if isinstance(g, Rannc):
-        select = builder.AddNamedSystem("joint_speeds", MatrixGain(
-            np.hstack([np.zeros((n, n)), np.eye(n)])))
-        builder.Connect(measured, select.get_input_port())
-        limits = g.self_motion_speed_scale * np.asarray(scenario.speed_limits, float)
-        planner = builder.AddNamedSystem("fuzzy_self_motion_planner", FuzzySelfMotionPlanner(
-            g.planner_weights, -limits, limits, distribution=g.planner_distribution))
-        for name in ("safety_margins", "objective_gradients"):
-            builder.Connect(objectives.GetOutputPort(name), planner.GetInputPort(name))
-        builder.Connect(select.get_output_port(), planner.GetInputPort("joint_speeds"))
-        resolver = builder.AddNamedSystem("egpm_resolver", EgpmResolver(
-            model.kinematics, [1] * len(objective_set), n, n, speeds, h,
-            g.null_space_continuity, xddot_sd_filter_time_constant=g.xddot_sd_filter_time_constant))
-        builder.Connect(measured, resolver.GetInputPort("plant_state"))
-        for name in ("x_d", "xdot_d", "xddot_d"):
-            builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
-        builder.Connect(planner.GetOutputPort("self_motion_velocities"),
-                        resolver.GetInputPort("self_motion_velocities"))
-        builder.Connect(objectives.GetOutputPort("objective_gradients"),
-                        resolver.GetInputPort("objective_gradients"))
-        # Normalised: the joint angles as they are, q̇ over the speed limits.
-        inputs = None if g.inputs == "paper" else NetworkInputs.normalised(
-            n, speeds, [], speeds, scenario.speed_limits, g.velocity_scale, g.acceleration_scale)
-        controller = builder.AddNamedSystem("rannc", AdaptiveNeuralController(
-            n, speeds, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K, g.gamma, g.weight_scale,
-            g.seed, h, boundary_layer=g.boundary_layer, adapt=g.adapt, inputs=inputs))
-        builder.Connect(measured, controller.GetInputPort("plant_state"))
-        for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
-            builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
-        rows = ["x", "y"] + [f"s{i + 1}" for i in range(n - TASK_DIM)]
-        checks.append(LoopMarginCheck(
-            PlanarArmModel(arm, plant), resolver, plant, speeds, rows,
-            effective_gains(g.K_P, g.K, g.boundary_layer), h, g.loop_margin_check_period))
-        logged = {"x_E": resolver.GetOutputPort("x_E"), "x_Ed": resolver.GetOutputPort("x_Ed"),
-                  "self_motion_velocities": planner.GetOutputPort("self_motion_velocities"),
-                  "network_output": controller.GetOutputPort("network_output"),
-                  "filtered_error": controller.GetOutputPort("filtered_error")}
+        chain = AddEgpmRanncChain(
+            builder, g, plant, model.kinematics, measured, trajectory, objectives, speeds,
+            scenario.speed_limits, h, headings=[], joints=speeds,
+            margin_model=PlanarArmModel(arm, plant),
+            rows=["x", "y"] + [f"s{i + 1}" for i in range(n - TASK_DIM)],
+            selector_name="joint_speeds", roles=roles, resolver=resolver, planner=planner,
+            controller=controller)
     else:
-        controller = builder.AddNamedSystem("dls_gpm", DlsGpmController(
-            model, alpha=g.alpha, K_D=g.K_D, K_P=g.K_P, delta=g.delta,
-            lambda_max=g.lambda_max, K_N=g.K_N, control_period=h))
-        builder.Connect(objectives.GetOutputPort(f"{g.objective}_gradient"),
-                        controller.GetInputPort("objective_gradient"))
-        builder.Connect(measured, controller.GetInputPort("plant_state"))
-        for name in ("x_d", "xdot_d", "xddot_d"):
-            builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
-        logged = {name: controller.GetOutputPort(name) for name in (
-            "qdot_dls", "damping_factor", "sigma_min", "null_space_velocity_error")}
+        chain = AddDlsGpmController(builder, g, model, measured, trajectory, objectives,
+                                    objective_names, h, roles=roles, controller=controller)
+    controller, logged, checks = chain.controller, chain.logged, chain.checks
     actuation = controller.GetOutputPort("actuation")
     builder.Connect(AppliedActuation(builder, actuation, scenario.model_error, h),
                     plant.get_actuation_input_port())
@@ -273,10 +259,10 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None):
                                            scenario.singularity_threshold,
                                            "end-effector position", scenario.log_period))
     info = {"link_lengths": list(scenario.arm.lengths),
-            "objective_names": list(objective_set.names),
+            "objective_names": list(objective_names),
             "task_error_meaning": "end-effector position error x - x_d (m)"}
     return BuiltDiagram(diagram, plant, loggers, np.concatenate([scenario.q0, scenario.v0]),
                         info, checks, {"controller": controller, "objectives": objectives,
-                                       **({"resolver": resolver} if isinstance(g, Rannc)
+                                       **({"resolver": chain.resolver} if isinstance(g, Rannc)
                                           else {})},
                         step_loggers=step_loggers)

@@ -1,7 +1,8 @@
 """The roles a builder wires, and the ports a system must have to fill one.
 
 A builder (diagrams.planar.BuildPlanarDiagram,
-diagrams.mobile_control.BuildMobileControlDiagram) takes, beside the
+diagrams.mobile_control.BuildMobileControlDiagram,
+diagrams.planar_task_space.BuildPlanarTaskSpaceDiagram) takes, beside the
 scenario, an optional system for each role; `check_role` refuses one whose
 ports do not fit, with one line naming the role, the port and the size.
 
@@ -14,11 +15,13 @@ each builder):
 - mobile manipulator: nx = 2 nζ plant state entries (16), n reduced speeds
   (5), m end-effector rows (3), n_s secondary objectives (n − m = 2),
   n_c support forces (3); with controller !MultiPriority also k = m + n_s
-  task rows and p base parameters of the reduced dynamics.
+  task rows and p base parameters of the reduced dynamics;
+- planar arm under seed 000's methods: the mobile symbols with nx = 2 n,
+  m = 2, n_s = n − 2 (n_c = 3, the objectives' unconnected support_forces).
 
-Every input port of a role is connected by the builder, so a system with an
-input the role does not list is refused too (Drake needs each input
-connected). Outputs beyond the role's are fine; the optional outputs listed
+Every input port of a role is connected by the builder (but support_forces on
+the planar arm, which has none), so a system with an input the role does not
+list is refused too (Drake needs each input connected). Outputs beyond the role's are fine; the optional outputs listed
 are logged (results keys of the same name) when the system has them.
 """
 
@@ -152,6 +155,25 @@ DLS_GPM_ROLES = {role.name: role for role in (
          optional_outputs=(("qdot_dls", "n"), ("damping_factor", "1"))),
 )}
 
+
+# Seed 000's methods on the planar arm (diagrams.planar_task_space), the
+# mobile roles with the arm's sizes (nx = 2 n, m = 2, n_s = n − 2; the
+# objectives' support_forces input, n_c = 3, is left unconnected: the arm has
+# no support forces) and the outputs that diagram logs.
+PLANAR_TASK_SPACE_ROLES = {
+    **MOBILE_ROLES,
+    "planner": dc.replace(MOBILE_ROLES["planner"], optional_outputs=()),
+    "resolver": dc.replace(MOBILE_ROLES["resolver"], optional_outputs=()),
+    "controller": dc.replace(MOBILE_ROLES["controller"], what="joint torques (N m)",
+                             optional_outputs=(("network_output", "n"), ("filtered_error", "n"))),
+}
+PLANAR_DLS_GPM_ROLES = {
+    **DLS_GPM_ROLES,
+    "controller": dc.replace(DLS_GPM_ROLES["controller"], what="joint torques (N m)",
+                             optional_outputs=(("qdot_dls", "n"), ("damping_factor", "1"),
+                                               ("sigma_min", "1"),
+                                               ("null_space_velocity_error", "n"))),
+}
 
 # The mobile manipulator's diagram with controller: !MultiPriority (seed 001's
 # resolver and Theorems 1, 2 in the reduced speeds; k = m + n_s task rows, p base

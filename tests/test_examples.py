@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pydrake.systems.framework import LeafSystem
 
 from diagrams.mobile_control import BuildMobileControlDiagram
 from diagrams.mobile_control import role_sizes as mobile_role_sizes
@@ -16,6 +15,7 @@ from diagrams.roles import (DLS_GPM_ROLES, MOBILE_ROLES, PLANAR_ROLES, RoleError
                             role_table)
 from diagrams.run import SCHEMAS
 from diagrams.scenario_io import load_scenario
+from ports import Ports
 from systems.fuzzy_self_motion_planner import plan_self_motion
 from systems.mobile_manipulator_model import MobileManipulatorModel
 
@@ -138,17 +138,6 @@ def test_examples_use_only_public_names():
         for line in text.splitlines():
             if line.startswith(("from ", "import ")):
                 assert " _" not in line and "._" not in line, f"{path.name}: {line}"
-
-
-class Ports(LeafSystem):
-    """A system with the given vector inputs and outputs (name → size)."""
-
-    def __init__(self, inputs, outputs):
-        super().__init__()
-        for name, size in inputs.items():
-            self.DeclareVectorInputPort(name, size)
-        for name, size in outputs.items():
-            self.DeclareVectorOutputPort(name, size, lambda context, output: None)
 
 
 def planar_scenario():

@@ -9,10 +9,14 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from diagrams.planar_task_space import PlanarTaskSpaceScenario, objective_model
+from diagrams.planar_task_space import (BuildPlanarTaskSpaceDiagram, PlanarTaskSpaceScenario,
+                                        objective_model, role_sizes)
+from diagrams.roles import PLANAR_DLS_GPM_ROLES, PLANAR_TASK_SPACE_ROLES, RoleError, check_role
 from diagrams.run import KINDS
 from diagrams.scenario_io import ScenarioError, load_scenario, with_duration
 from diagrams.simulate import simulate
+from ports import Ports
+from systems.adaptive_neural_controller import AdaptiveNeuralController, NetworkInputs
 from systems.dls_gpm_controller import DlsGpmController
 from systems.planar_arm import END_EFFECTOR_LINK, PAPER_ARM
 from systems.planar_arm_model import PlanarArmModel
@@ -156,3 +160,79 @@ def test_the_dls_controller_sizes_its_ports_from_the_model_and_refuses_a_non_mod
     with pytest.raises(ValueError, match="argument 'model'.*has no") as info:
         DlsGpmController(object())
     assert "\n" not in str(info.value)
+
+
+RANNC_INPUTS = {"plant_state": 8, "x_E": 4, "xdot_E": 4, "x_Ed": 4, "xdot_Ed": 4, "xddot_Ed": 4,
+                "J_E": 16}
+
+
+@pytest.mark.parametrize("name, roles, names", [
+    ("planar_egpm_fuzzy_nn", PLANAR_TASK_SPACE_ROLES,
+     {"trajectory": "task_trajectories", "objectives": "secondary_objectives",
+      "planner": "fuzzy_self_motion_planner", "resolver": "egpm_resolver",
+      "controller": "rannc"}),
+    ("planar_dls_gpm", PLANAR_DLS_GPM_ROLES,
+     {"trajectory": "task_trajectories", "objectives": "secondary_objectives",
+      "controller": "dls_gpm"})])
+def test_the_role_sizes_are_those_of_the_shipped_systems(name, roles, names):
+    _, scenario = load_scenario(name, SCHEMAS)
+    built = BuildPlanarTaskSpaceDiagram(scenario)
+    assert role_sizes(scenario) == {"nx": 8, "n": 4, "m": 2, "n_s": 2, "n_c": 3}
+    assert set(roles) == set(names)
+    for role, system in names.items():
+        check_role(roles[role], built.diagram.GetSubsystemByName(system), role_sizes(scenario))
+
+
+@pytest.mark.parametrize("name, controller, message", [
+    ("planar_egpm_fuzzy_nn", Ports(RANNC_INPUTS, {"actuation": 5}),
+     "controller: output port 'actuation' has size 5, expected 4"),
+    ("planar_egpm_fuzzy_nn", Ports({**RANNC_INPUTS, "J_E": 25}, {"actuation": 4}),
+     "controller: input port 'J_E' has size 25, expected 16"),
+    ("planar_dls_gpm", Ports({"plant_state": 8, "x_d": 3, "xdot_d": 2, "xddot_d": 2,
+                              "objective_gradient": 4}, {"actuation": 4}),
+     "controller: input port 'x_d' has size 3, expected 2"),
+])
+def test_a_mis_sized_controller_is_refused_in_one_line(name, controller, message):
+    _, scenario = load_scenario(name, SCHEMAS)
+    with pytest.raises(RoleError) as error:
+        BuildPlanarTaskSpaceDiagram(scenario, controller=controller)
+    assert str(error.value) == message
+
+
+def test_dls_gpm_has_no_planner_role_on_the_planar_arm():
+    _, scenario = load_scenario("planar_dls_gpm", SCHEMAS)
+    with pytest.raises(RoleError, match=r"^planner: controller 'dls_gpm' has no planner role"):
+        BuildPlanarTaskSpaceDiagram(scenario, planner=Ports({}, {}))
+
+
+@pytest.mark.parametrize("name", ["planar_egpm_fuzzy_nn", "planar_dls_gpm"])
+def test_a_user_supplied_controller_is_wired(name):
+    """The scenario's own controller, built outside and given by role: it is
+    the diagram's controller, and the run is the scenario's to the bit."""
+    _, scenario = load_scenario(name, SCHEMAS)
+    scenario = with_duration(scenario, 0.2)
+    default = KINDS[scenario.kind].build(scenario)
+    g, h = scenario.controller, scenario.control_period
+    if name == "planar_dls_gpm":
+        mine = DlsGpmController(PlanarArmModel(scenario.arm.parameters()), alpha=g.alpha,
+                                K_D=g.K_D, K_P=g.K_P, delta=g.delta, lambda_max=g.lambda_max,
+                                K_N=g.K_N, control_period=h)
+    else:
+        assert g.inputs == "normalised"  # joint angles as they are, q̇ over the limits
+        joints = list(range(4))
+        inputs = NetworkInputs.normalised(4, joints, [], joints, scenario.speed_limits,
+                                          g.velocity_scale, g.acceleration_scale)
+        mine = AdaptiveNeuralController(4, joints, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K,
+                                        g.gamma, g.weight_scale, g.seed, h,
+                                        boundary_layer=g.boundary_layer, adapt=g.adapt,
+                                        inputs=inputs)
+    mine.set_name("my_controller")
+    built = BuildPlanarTaskSpaceDiagram(scenario, controller=mine)
+    assert built.systems["controller"] is mine
+    assert built.diagram.GetSubsystemByName("my_controller") is mine
+    arrays, meta = simulate(built, scenario, name, quiet=True)
+    expected, _ = simulate(default, scenario, name, quiet=True)
+    assert meta["completed"], meta["events"]
+    assert set(arrays) == set(expected)
+    for key in expected:
+        np.testing.assert_array_equal(arrays[key], expected[key], err_msg=key)
