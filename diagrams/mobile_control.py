@@ -198,27 +198,36 @@ class MobileControlScenario(MobileRun):
     def validate(self):
         self.validate_run()
         require_length("path.start", self.path.start, 3)
-        if len(self.objectives) != NUM_REDUCED - 3:
-            raise ScenarioError(f"field 'objectives' must list {NUM_REDUCED - 3} objectives "
-                                f"(one per null direction), got {len(self.objectives)}")
-        try:
-            specs = check_objective_specs(self.objectives)
-        except ValueError as e:
-            raise ScenarioError(f"field 'objectives': {e}") from None
-        for k, spec in enumerate(specs):
-            if spec.name not in ROBOT_OBJECTIVES:
-                raise ScenarioError(f"field 'objectives[{k}]': !{type(spec).__name__} is not "
-                                    f"available on this robot (one of " + ", ".join(
-                                        f"!{OBJECTIVE_SPECS[n].__name__}"
-                                        for n in ROBOT_OBJECTIVES) + ")")
-            for parameter in dc.fields(spec):
-                require_positive(f"objectives[{k}].{parameter.name}",
-                                 getattr(spec, parameter.name))
+        specs = check_scenario_objectives(self.objectives, NUM_REDUCED - 3, "null direction",
+                                          ROBOT_OBJECTIVES, "this robot")
         self.controller.validate("controller", len(self.objectives))
         if isinstance(self.controller, MultiPriority):
             self.controller.check_rows("controller", [spec.name for spec in specs])
         require_nonnegative("singularity_threshold", self.singularity_threshold)
         check_start(self)
+
+
+def check_scenario_objectives(objectives, count, per, available, robot):
+    """The scenario's objectives as ObjectiveSpecs; ScenarioError naming the
+    objectives field unless they are `count` (one per `per`, e.g. "null
+    direction") valid specs, each of a name in `available` (on `robot`, e.g.
+    "this robot") with positive parameters."""
+    if len(objectives) != count:
+        raise ScenarioError(f"field 'objectives' must list {count} objectives (one per {per}), "
+                            f"got {len(objectives)}")
+    try:
+        specs = check_objective_specs(objectives)
+    except ValueError as e:
+        raise ScenarioError(f"field 'objectives': {e}") from None
+    for k, spec in enumerate(specs):
+        if spec.name not in available:
+            raise ScenarioError(f"field 'objectives[{k}]': !{type(spec).__name__} is not "
+                                f"available on {robot} (one of " + ", ".join(
+                                    f"!{OBJECTIVE_SPECS[name].__name__}"
+                                    for name in available) + ")")
+        for parameter in dc.fields(spec):
+            require_positive(f"objectives[{k}].{parameter.name}", getattr(spec, parameter.name))
+    return specs
 
 
 def check_start(scenario):

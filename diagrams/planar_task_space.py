@@ -7,7 +7,8 @@ EGPM + fuzzy planner + RANNC, or the DLS-GPM baseline, on the paper's circle.
                     AdaptiveNeuralController ──────────────► MultibodyPlant (planar arm)
                     (or DlsGpmController, fed by TaskTrajectories and SecondaryObjectives)
 
-The same systems as diagrams.mobile_control, given the arm through
+The same systems as diagrams.mobile_control, wired by the same functions
+(diagrams.task_space_wiring), given the arm through
 systems.planar_arm_model.PlanarArmModel (x = tip position, 2 rows; q̇ = v,
 S̄ = I) and the port sizes n (joints) and m = 2. With n joints EGPM has n − 2
 null directions, one per secondary objective: on the paper's 4 links,
@@ -26,7 +27,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from diagrams.metrics import StepLogs
-from diagrams.mobile_control import DlsGpm, Rannc
+from diagrams.mobile_control import DlsGpm, Rannc, check_scenario_objectives
 from diagrams.monitors import MakeSingularityCheck
 from diagrams.planar import PlanarArmConfig, AddPlanarPlant
 from diagrams.roles import PLANAR_DLS_GPM_ROLES, PLANAR_TASK_SPACE_ROLES
@@ -38,9 +39,8 @@ from diagrams.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain, 
                                         AddObjectives, CheckGivenSystems)
 from diagrams.uncertainty import AppliedActuation, MeasuredState
 from systems.planar_arm_model import TASK_DIM, PlanarArmModel
-from systems.secondary_objectives import (OBJECTIVE_SPECS, JointLimitsSpec, ManipulabilitySpec,
-                                          ObjectiveModel, ObjectiveSpec, build_objectives,
-                                          check_objective_specs)
+from systems.secondary_objectives import (JointLimitsSpec, ManipulabilitySpec, ObjectiveModel,
+                                          ObjectiveSpec, build_objectives)
 from systems.small_linalg import smallest_singular_value
 from systems.task_space_error import TaskSpaceError
 from systems.task_trajectories import TaskReferences, TaskTrajectories
@@ -106,22 +106,9 @@ class PlanarTaskSpaceScenario(Scenario):
                                     f"{low:g}, got {high:g}")
         require_length("path.offset", self.path.offset, 2)
         require_positive("path.radius", self.path.radius)
-        if len(self.objectives) != n - TASK_DIM:
-            raise ScenarioError(f"field 'objectives' must list {n - TASK_DIM} objectives (one "
-                                f"per null direction of {n} joints), got {len(self.objectives)}")
-        try:
-            specs = check_objective_specs(self.objectives)
-        except ValueError as e:
-            raise ScenarioError(f"field 'objectives': {e}") from None
-        for k, spec in enumerate(specs):
-            if spec.name not in ARM_OBJECTIVES:
-                raise ScenarioError(
-                    f"field 'objectives[{k}]': !{type(spec).__name__} is not available on the "
-                    f"planar arm (one of " + ", ".join(
-                        f"!{OBJECTIVE_SPECS[name].__name__}" for name in ARM_OBJECTIVES) + ")")
-            for parameter in dc.fields(spec):
-                require_positive(f"objectives[{k}].{parameter.name}",
-                                 getattr(spec, parameter.name))
+        specs = check_scenario_objectives(self.objectives, n - TASK_DIM,
+                                          f"null direction of {n} joints", ARM_OBJECTIVES,
+                                          "the planar arm")
         if len({spec.name for spec in specs}) != len(specs):
             raise ScenarioError("field 'objectives' names an objective twice")
         dls = isinstance(self.controller, DlsGpm)
@@ -204,8 +191,9 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
     h = scenario.control_period
     measured = MeasuredState(builder, plant, scenario.model_error, h, scenario.duration)
     c = scenario.path
-    trajectory = AddGivenOrNamed(builder, trajectory, "task_trajectories", lambda: TaskTrajectories(
-        TaskReferences([TASK_DIM], [c.offset], [c.radius], [c.rate])))
+    trajectory = AddGivenOrNamed(builder, trajectory, "task_trajectories",
+                                 lambda: TaskTrajectories(TaskReferences(
+                                     [TASK_DIM], [c.offset], [c.radius], [c.rate])))
 
     def objective_set():
         try:

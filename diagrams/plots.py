@@ -65,16 +65,21 @@ def plot_planar(arrays, meta, out_dir, stem):
     mark_events(ax, meta)
     paths.append(save_figure(fig, out_dir / f"{stem}_subtask_errors.png"))
 
-    fig, ax = plt.subplots(figsize=(6, 3.2))
-    for j in range(arrays["tau"].shape[1]):
-        ax.plot(t, arrays["tau"][:, j], label=f"$\\tau_{j + 1}$")
-    ax.set(xlabel="t (s)", ylabel="torque (N m)", title=f"{stem}: joint torques")
-    ax.legend(ncol=4), ax.grid(alpha=0.3)
-    paths.append(save_figure(fig, out_dir / f"{stem}_torques.png"))
+    paths.append(_plot_joint_torques(arrays, out_dir, stem))
 
     paths += plot_multipriority_monitors(arrays, meta, out_dir, stem)
     paths.append(_plot_planar_arm(arrays, out_dir, stem))
     return paths
+
+
+def _plot_joint_torques(arrays, out_dir, stem):
+    """τ_j (N m) of an arm against t; the figure's path."""
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for j in range(arrays["tau"].shape[1]):
+        ax.plot(arrays["t"], arrays["tau"][:, j], label=f"$\\tau_{j + 1}$")
+    ax.set(xlabel="t (s)", ylabel="torque (N m)", title=f"{stem}: joint torques")
+    ax.legend(ncol=4), ax.grid(alpha=0.3)
+    return save_figure(fig, Path(out_dir) / f"{stem}_torques.png")
 
 
 def plot_multipriority_monitors(arrays, meta, out_dir, stem, columns=6):
@@ -286,12 +291,7 @@ def plot_planar_task_space(arrays, meta, out_dir, stem):
     mark_events(ax, meta)
     paths.append(save_figure(fig, out_dir / f"{stem}_main_task_error.png"))
 
-    fig, ax = plt.subplots(figsize=(6, 3.2))
-    for j in range(arrays["tau"].shape[1]):
-        ax.plot(t, arrays["tau"][:, j], label=f"$\\tau_{j + 1}$")
-    ax.set(xlabel="t (s)", ylabel="torque (N m)", title=f"{stem}: joint torques")
-    ax.legend(ncol=4), ax.grid(alpha=0.3)
-    paths.append(save_figure(fig, out_dir / f"{stem}_torques.png"))
+    paths.append(_plot_joint_torques(arrays, out_dir, stem))
 
     names = meta["info"]["objective_names"]
     fig, axes = plt.subplots(len(names), 1, figsize=(6.5, 2.4 * len(names)), sharex=True,

@@ -21,8 +21,9 @@ each builder):
 
 Every input port of a role is connected by the builder (but support_forces on
 the planar arm, which has none), so a system with an input the role does not
-list is refused too (Drake needs each input connected). Outputs beyond the role's are fine; the optional outputs listed
-are logged (results keys of the same name) when the system has them.
+list is refused too (Drake needs each input connected). Outputs beyond the
+role's are fine; the optional outputs listed are logged (results keys of the
+same name) when the system has them.
 """
 
 import dataclasses as dc

@@ -15,6 +15,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
                                         PLATFORM_BODY, REFERENCE_ROBOT, MakeMobileManipulatorPlant,
                                         RobotDataError)
+from systems.model_queries import ModelQueries
 from systems.nonholonomic_kinematics import (fill_reduced_velocity_matrix, reduce_dynamics,
                                              reduced_velocity_matrix,
                                              reduced_velocity_matrix_rate_times,
@@ -22,7 +23,7 @@ from systems.nonholonomic_kinematics import (fill_reduced_velocity_matrix, reduc
 from systems.rigid_body_tree import joint_damping
 
 
-class MobileManipulatorModel:
+class MobileManipulatorModel(ModelQueries):
     """The robot's plant with its own context, evaluated at a state.
 
     Args:
@@ -138,16 +139,6 @@ class MobileManipulatorModel:
             self.context, JacobianWrtVariable.kV, self._E, self._zero3, self._W, self._W)[:, 0]
             + J_zeta @ self._Sdot_w)
 
-    def calc_mass_matrix(self):
-        """M(ζ) (8×8) of the plant (computed once per state: read, do not modify)."""
-        if self._M is None:
-            self._M = self.plant.CalcMassMatrix(self.context)
-        return self._M
-
-    def calc_gravity_generalized_forces(self):
-        """τ_g(ζ) (8) of the plant (Ḡ = −S̄ᵀ τ_g)."""
-        return self.plant.CalcGravityGeneralizedForces(self.context)
-
     def calc_reduced_dynamics(self):
         """(M̄ (5×5), V̄ q̇ (5), Ḡ (5)): M̄ q̈ + V̄ q̇ + Ḡ = τ."""
         self._restore_velocities()
@@ -196,7 +187,7 @@ class MobileManipulatorModel:
         # three columns) does not move Cm in P; the joints' columns do.
         return np.ascontiguousarray(J[:, 3:])
 
-    # -- at a given ζ (and q̇): set the state, then evaluate --------------------------
+    # -- at a given ζ (and q̇): set the state, then evaluate (also ModelQueries) -------
 
     def reduced_velocity_matrix(self, zeta):
         """S̄(ζ) (8×5), a new array (the context is not touched)."""
@@ -205,31 +196,6 @@ class MobileManipulatorModel:
     def zeta_dot(self, zeta, qdot):
         """ζ̇ = S̄(ζ) q̇ (8)."""
         return self.reduced_velocity_matrix(zeta) @ qdot
-
-    def end_effector_position(self, zeta):
-        """x = p_WE (3), m."""
-        self.set_state(zeta)
-        return self.calc_end_effector_position()
-
-    def reduced_jacobian(self, zeta):
-        """J = J_ζ S̄ (3×5): ẋ = J q̇."""
-        self.set_state(zeta)
-        return self.calc_reduced_jacobian()
-
-    def reduced_jacobian_bias(self, zeta, qdot):
-        """J̇ q̇ (3), m/s²."""
-        self.set_state(zeta, qdot)
-        return self.calc_reduced_jacobian_bias()
-
-    def reduced_dynamics(self, zeta, qdot):
-        """(M̄ (5×5), V̄ q̇ (5), Ḡ (5)) at ζ and q̇: M̄ q̈ + V̄ q̇ + Ḡ = τ."""
-        self.set_state(zeta, qdot)
-        return self.calc_reduced_dynamics()
-
-    def reduced_velocity_product(self, zeta, qdot, w):
-        """V̄(ζ, q̇) w (5), a new array."""
-        self.set_state(zeta, qdot)
-        return self.calc_reduced_velocity_product(np.asarray(w, dtype=float)).copy()
 
     def centre_of_mass_in_platform(self, zeta):
         """The whole robot's centre of mass p_PoCm in P (3), m."""

@@ -19,6 +19,7 @@ joint friction), Ḡ = −τ_g (0: the joint axes are parallel to gravity).
 import numpy as np
 from numba import njit
 
+from systems.model_queries import ModelQueries
 from systems.nonholonomic_kinematics import reduce_dynamics, reduced_velocity_product_into
 from systems.planar_arm import PAPER_ARM, MakePlanarArmPlant
 from systems.rigid_body_tree import joint_damping
@@ -50,7 +51,7 @@ def planar_tip_kinematics(q, lengths, x, J, dJ):
             dJ[k, 0, j], dJ[k, 1, j] = -X[s], -Y[s]
 
 
-class PlanarArmModel:
+class PlanarArmModel(ModelQueries):
     """The planar arm (a PlanarArmParameters) evaluated at a state (q, q̇),
     with MobileManipulatorModel's methods; sizes as attributes
     (num_positions = num_velocities = num_reduced = n, task_dim = 2,
@@ -131,16 +132,6 @@ class PlanarArmModel:
         self._tip()
         return np.einsum("kaj,k,j->a", self._dJ, self._qdot, self._qdot)
 
-    def calc_mass_matrix(self):
-        """M(q) (n×n) of the plant (read, do not modify)."""
-        if self._M is None:
-            self._M = self.plant.CalcMassMatrix(self.context)
-        return self._M
-
-    def calc_gravity_generalized_forces(self):
-        """τ_g(q) (n) of the plant (Ḡ = −τ_g)."""
-        return self.plant.CalcGravityGeneralizedForces(self.context)
-
     def calc_reduced_dynamics(self):
         """(M̄ = M, V̄ q̇ = C q̇ + D q̇, Ḡ = −τ_g): M̄ q̈ + V̄ q̇ + Ḡ = τ."""
         n = self.num_reduced
@@ -164,30 +155,9 @@ class PlanarArmModel:
                                       self._damping, np.asarray(w, dtype=float), self._V_bar_w)
         return self._V_bar_w
 
-    # -- at a given q (and q̇) ----------------------------------------------------------
+    # -- at a given q (and q̇); the rest in ModelQueries ---------------------------------
 
     def reduced_velocity_matrix(self, q):
         """S̄ = I (n×n), a new array."""
         return np.eye(self.num_reduced)
 
-    def end_effector_position(self, q):
-        self.set_state(q)
-        return self.calc_end_effector_position().copy()
-
-    def reduced_jacobian(self, q):
-        self.set_state(q)
-        return self.calc_reduced_jacobian().copy()
-
-    def reduced_jacobian_bias(self, q, qdot):
-        self.set_state(q, qdot)
-        return self.calc_reduced_jacobian_bias()
-
-    def reduced_dynamics(self, q, qdot):
-        """(M̄, V̄ q̇, Ḡ) at q and q̇."""
-        self.set_state(q, qdot)
-        return self.calc_reduced_dynamics()
-
-    def reduced_velocity_product(self, q, qdot, w):
-        """V̄(q, q̇) w (n), a new array."""
-        self.set_state(q, qdot)
-        return self.calc_reduced_velocity_product(np.asarray(w, dtype=float)).copy()
