@@ -54,9 +54,9 @@ from typing import Callable, ClassVar, Optional
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
+from systems.cached_outputs import DeclareCachedOutputs
 from systems.small_linalg import cholesky_solve
 
 JACOBIAN_FD_STEP = 1e-5
@@ -536,17 +536,12 @@ class SecondaryObjectives(LeafSystem):
         n_s, n = len(objectives), objectives.num_reduced
         self._state_port = self.DeclareVectorInputPort("plant_state", self._nq + nv)
         self._support_port = self.DeclareVectorInputPort("support_forces", num_supports)
-        self._cache = self.DeclareCacheEntry(
-            "objectives", ValueProducer(allocate=AbstractValue.Make(()).Clone,
-                                        calc=self._calc),
-            {self.all_input_ports_ticket()})
         # The values alone (for the loggers: a controller that needs no gradient
         # does not pay for one), then the gradients and margins together.
         self.DeclareVectorOutputPort("objectives", n_s, self._calc_values,
                                      {self.all_input_ports_ticket()})
-        for i, (name, size) in ((1, ("objective_gradients", n_s * n)),
-                                (2, ("safety_margins", n_s))):
-            self.DeclareVectorOutputPort(name, size, self._output(i), {self._cache.ticket()})
+        DeclareCachedOutputs(self, "objectives", self._calc, {self.all_input_ports_ticket()},
+                             [("objective_gradients", n_s * n, 1), ("safety_margins", n_s, 2)])
         if len(set(self.objective_names)) != n_s:
             raise ValueError(f"SecondaryObjectives: the objectives' names must be distinct, "
                              f"got {self.objective_names}")
@@ -564,11 +559,6 @@ class SecondaryObjectives(LeafSystem):
         N = self._support_port.Eval(context) if self._objectives.needs_support_forces else None
         w, G, u = self._objectives.evaluate(zeta, N)
         abstract_value.set_value((w, G.ravel(), u))
-
-    def _output(self, i):
-        def calc(context, output):
-            output.set_value(self._cache.Eval(context)[i])
-        return calc
 
     def _gradient_output(self, i):
         objective_set = self._objectives

@@ -38,9 +38,9 @@ lifts off: the planar model cannot tip over, so the run must stop and say so
 
 import numpy as np
 from numba import njit
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
+from systems.cached_outputs import DeclareCachedOutputs
 from systems.mobile_manipulator import REFERENCE_ROBOT, WHEEL_NAMES
 
 
@@ -160,22 +160,6 @@ def quasi_static_support_force_gradient_of(model, zeta):
     return QuasiStaticSupport(model)(zeta)[1]
 
 
-class _SupportValues:
-    __slots__ = ("forces", "objective", "lift_off")
-
-    def __init__(self):
-        self.forces = np.zeros(3)
-        self.objective = np.zeros(1)
-        self.lift_off = np.zeros(3)
-
-    def __deepcopy__(self, memo):
-        other = _SupportValues()
-        other.forces[:] = self.forces
-        other.objective[:] = self.objective
-        other.lift_off[:] = self.lift_off
-        return other
-
-
 class SupportForces(LeafSystem):
     """Normal forces of the three ground contacts from the out-of-plane part
     of the planar base joint's reaction wrench.
@@ -208,27 +192,14 @@ class SupportForces(LeafSystem):
         self.wheel_names = WHEEL_NAMES
 
         self._wrench_port = self.DeclareVectorInputPort("ground_wrench", 3)
-        self._cache = self.DeclareCacheEntry(
-            "support_values",
-            ValueProducer(allocate=AbstractValue.Make(_SupportValues()).Clone,
-                          calc=self._calc_values),
-            {self.all_input_ports_ticket()})
-        ticket = {self._cache.ticket()}
-        self.DeclareVectorOutputPort("support_forces", 3, self._calc_forces, ticket)
-        self.DeclareVectorOutputPort("tip_over_objective", 1, self._calc_objective, ticket)
-        self.DeclareVectorOutputPort("lift_off", 3, self._calc_lift_off, ticket)
+        outputs = (("support_forces", 3), ("tip_over_objective", 1), ("lift_off", 3))
+        DeclareCachedOutputs(self, "support_values", self._calc_values,
+                             {self.all_input_ports_ticket()},
+                             [(name, size, name) for name, size in outputs],
+                             model_value={name: np.zeros(size) for name, size in outputs})
 
     def _calc_values(self, context, abstract_value):
         values = abstract_value.get_mutable_value()
         support_forces_into(self._wrench_port.Eval(context), self._C_inv,
-                            self.lift_off_threshold, values.forces, values.objective,
-                            values.lift_off)
-
-    def _calc_forces(self, context, output):
-        output.set_value(self._cache.Eval(context).forces)
-
-    def _calc_objective(self, context, output):
-        output.set_value(self._cache.Eval(context).objective)
-
-    def _calc_lift_off(self, context, output):
-        output.set_value(self._cache.Eval(context).lift_off)
+                            self.lift_off_threshold, values["support_forces"],
+                            values["tip_over_objective"], values["lift_off"])
