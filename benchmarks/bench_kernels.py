@@ -83,9 +83,10 @@ def planar_cases():
             resolver.resolve_recursive,
             (J, xd, np.array([0, 2, 3, 4]), np.zeros(3), np.empty((3, 4))), None),
         "perturb_along": lambda: (
-            resolver.perturb_along, (q, qd, h, np.empty((3, 4))), perturb_numpy),
+            resolver.perturb_along, (np.concatenate([q, qd]), h, np.empty((3, 4))),
+            perturb_numpy),
         "commanded_task_velocities": lambda: (
-            resolver.commanded_task_velocities, (x, *xd, gain, h, np.empty((3, 4))),
+            resolver.commanded_task_velocities, (x, xd.ravel(), gain, h, np.empty((3, 4))),
             commanded_numpy),
         "multipriority_control_step": lambda: (
             controller.multipriority_control_step,
@@ -93,7 +94,7 @@ def planar_cases():
              1e-3, True, np.empty(4), np.empty(18)), control_numpy),
         "circle_and_ramp_references": lambda: (
             task_trajectories.circle_and_ramp_references,
-            (1.3, refs._offset, refs._rate, refs._radius, np.empty((3, 4))), None),
+            (1.3, refs._offset, refs._rate, refs._radius, np.empty(12)), None),
         "smallest_singular_value (2 × 4, the run monitor)": lambda: (
             smallest_singular_value, (np.ascontiguousarray(J[0, :2]),),
             lambda: np.linalg.svd(J[0, :2], compute_uv=False)[-1]),

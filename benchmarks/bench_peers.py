@@ -62,7 +62,7 @@ from diagrams.scenario_io import load_scenario
 from diagrams.simulate import simulate, versions
 from diagrams.uncertainty import ModelErrorConfig
 from systems.multipriority_controller import multipriority_control_step
-from systems.multipriority_resolver import _RESOLVERS, TaskResolution  # the LeafSystem's table
+from systems.multipriority_resolver import TaskResolution, resolution_layout
 from systems.planar_arm import (PAPER_ARM, PlanarRegressor, PlanarTaskKinematics,
                                 end_effector_position, lumped_parameters)
 from systems.task_trajectories import TaskReferences
@@ -112,7 +112,7 @@ class Controller:
         kinematics = PlanarTaskKinematics([(t.kind, t.index) for t in tasks], PAPER_ARM.lengths)
         gain = np.concatenate([np.broadcast_to(np.asarray(t.gain, float), (m,))
                                for t, m in zip(tasks, dims)])
-        self.resolution = TaskResolution(kinematics, _RESOLVERS[scenario.resolver], dims, gain)
+        self.resolution = TaskResolution(kinematics, scenario.resolver, dims, gain, self.n)
         self.damping_sq = np.square([t.damping for t in tasks])
         self.damping_start = np.array([t.damping_start_time for t in tasks])
         self.regressor = PlanarRegressor(PAPER_ARM.lengths)
@@ -126,21 +126,26 @@ class Controller:
         self.Gamma = np.asarray(c.Gamma if self.adaptive else np.ones(len(self.a_true)), float)
         self.m1 = dims[0]
         self.tau = np.empty(self.n)
-        self._a_next = np.empty_like(self.a_hat)
+        # The arrays the LeafSystems' ports and scratch space hold, made once.
+        layout = {name: slice(start, stop) for name, start, stop in resolution_layout(self.n, dims)}
+        self.e1, self.J1 = layout["main_task_error"], layout["main_task_jacobian"]
+        self.refs = np.empty(3 * sum(dims))
+        self.state = np.empty(2 * self.n)
+        self.r = np.empty(layout["main_task_jacobian"].stop)
+        self.s, self.Ms = np.empty(self.n), np.empty(self.n)
+        self.Y = np.empty((self.n, len(self.a_true)))
 
     def __call__(self, t, q, qd):
         """tau (N m) at t (s) from joint angles q (rad) and speeds qd (rad/s)."""
-        x_d, xd_d, xdd_d = self.references(t)
+        self.references.into(t, self.refs)
+        self.state[:self.n], self.state[self.n:] = q, qd
         damping_sq = np.where(t >= self.damping_start, self.damping_sq, 0.0)
-        r = self.resolution(q, qd, x_d, xd_d, xdd_d, damping_sq)
-        qd_r = r["qdot_r"]
-        s = qd - qd_r
-        Y = self.regressor(q, qd, qd_r, r["qddot_r"])
+        self.resolution.into(self.state, self.refs, damping_sq, self.r)
+        self.regressor.control_terms_into(self.state, self.r, self.G_true, self.s, self.Y, self.Ms)
         multipriority_control_step(
-            Y, self.a_hat, s, self.regressor.mass_times(q, s, self.G_true),
-            r["main_task_error"], r["main_task_jacobian"].reshape(self.m1, self.n), self.K,
-            self.k1, self.a_true, self.Gamma, self.h, self.adaptive, self.tau, self._a_next)
-        self.a_hat, self._a_next = self._a_next, self.a_hat
+            self.Y, self.a_hat, self.s, self.Ms, self.r[self.e1],
+            self.r[self.J1].reshape(self.m1, self.n), self.K, self.k1, self.a_true, self.Gamma,
+            self.h, self.adaptive, self.tau, self.a_hat)
         return self.tau
 
 

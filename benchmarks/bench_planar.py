@@ -24,7 +24,7 @@ from diagrams.run import KINDS
 from diagrams.scenario_io import load_scenario
 from diagrams.simulate import simulate
 from systems.multipriority_controller import MultiPriorityController, multipriority_control_step
-from systems.multipriority_resolver import TaskResolution, resolve_recursive
+from systems.multipriority_resolver import TaskResolution, resolution_layout
 from systems.planar_arm import PlanarRegressor, PlanarTaskKinematics
 from common import machine
 
@@ -101,23 +101,25 @@ def math_step_us(n, extra_tasks, number=2000):
     dims = [2] + [1] * extra_tasks
     m = sum(dims)
     lengths = rng.uniform(0.2, 0.5, n)
-    resolution = TaskResolution(PlanarTaskKinematics(tasks, lengths), resolve_recursive, dims,
-                                np.full(m, 4.0))
+    resolution = TaskResolution(PlanarTaskKinematics(tasks, lengths), "recursive", dims,
+                                np.full(m, 4.0), n)
     regressor = PlanarRegressor(lengths)
-    q, qd = rng.normal(size=(2, n))
-    x_d, xd_d, xdd_d = rng.normal(size=(3, m))
+    state = rng.normal(size=2 * n)
+    references = rng.normal(size=3 * m)
     damping = np.zeros(len(dims))
     a = np.ones(regressor.num_parameters)
     metric = regressor.mass_matrix_metric(a)
     tau, a_next = np.empty(n), np.empty_like(a)
     K = np.full(n, 8.0)
+    layout = {name: slice(start, stop) for name, start, stop in resolution_layout(n, dims)}
+    r = np.empty(layout["main_task_jacobian"].stop)
+    s, Ms, Y = np.empty(n), np.empty(n), np.empty((n, regressor.num_parameters))
 
-    def step():
-        r = resolution(q, qd, x_d, xd_d, xdd_d, damping)
-        s = qd - r["qdot_r"]
-        Y = regressor(q, qd, r["qdot_r"], r["qddot_r"])
-        multipriority_control_step(Y, a, s, regressor.mass_times(q, s, metric),
-                                   r["main_task_error"], r["main_task_jacobian"].reshape(2, n),
+    def step():  # what the resolver's calc and the controller's update compute
+        resolution.into(state, references, damping, r)
+        regressor.control_terms_into(state, r, metric, s, Y, Ms)
+        multipriority_control_step(Y, a, s, Ms, r[layout["main_task_error"]],
+                                   r[layout["main_task_jacobian"]].reshape(2, n),
                                    K, 1.0, a, a, 1e-3, True, tau, a_next)
     step()
     times = timeit.repeat(step, number=number // 10, repeat=10)

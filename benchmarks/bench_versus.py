@@ -9,6 +9,13 @@ plots), and prints the median and range of each tree's real-time factor and
 their ratio. Interleaving keeps the load of a shared machine the same for
 both. Each tree's first run of a scenario compiles or loads its numba
 kernels; a warm-up run per tree and scenario is not counted.
+
+Two real-time factors per run: the one the run prints (simulated time over
+wall time of the simulation), and simulated time over the CPU time of the
+process inside Simulator.AdvanceTo (measured by wrapping it, in either
+tree). On a machine that other jobs load, the wall time also counts the
+time the run waits for a core; the CPU time does not, so its ratio is the
+steadier one (both are printed).
 """
 
 import argparse
@@ -24,19 +31,41 @@ from common import machine
 
 ROOT = Path(__file__).resolve().parent.parent
 FACTOR = re.compile(r"real-time factor ([0-9.]+)")
+CPU = re.compile(r"^advance cpu ([0-9.]+) s, simulated ([0-9.]+) s$", re.M)
+# `python -m diagrams …` with Simulator.AdvanceTo timed in CPU time (any commit).
+DRIVER = """
+import runpy, sys, time
+from pydrake.systems.analysis import Simulator
+advance, spent = Simulator.AdvanceTo, [0.0, 0.0]
+def timed(self, t):
+    start, begin = time.process_time(), self.get_context().get_time()
+    try:
+        return advance(self, t)
+    finally:
+        spent[0] += time.process_time() - start
+        spent[1] += self.get_context().get_time() - begin
+Simulator.AdvanceTo = timed
+sys.argv = ["diagrams", *sys.argv[1:]]
+try:
+    runpy.run_module("diagrams", run_name="__main__")
+except SystemExit:
+    pass
+print(f"advance cpu {spent[0]:.6f} s, simulated {spent[1]:.6f} s")
+"""
 
 
 def real_time_factor(tree, scenario, duration, out):
-    """One run of `python -m diagrams` in `tree`; its printed real-time factor."""
+    """One run of `python -m diagrams` in `tree`: (its printed real-time
+    factor, simulated time over CPU time in Simulator.AdvanceTo)."""
     env = dict(os.environ, PYTHONPATH=str(tree))
-    done = subprocess.run([sys.executable, "-m", "diagrams", scenario, "--duration", str(duration),
+    done = subprocess.run([sys.executable, "-c", DRIVER, scenario, "--duration", str(duration),
                            "--no-plots", "--out", str(out)], cwd=tree, env=env,
                           capture_output=True, text=True)
-    match = FACTOR.search(done.stdout)
-    if match is None:
+    match, cpu = FACTOR.search(done.stdout), CPU.search(done.stdout)
+    if match is None or cpu is None:
         raise RuntimeError(f"{tree.name}: {scenario}: no real-time factor in its output:\n"
                            f"{done.stdout}{done.stderr}")
-    return float(match.group(1))
+    return float(match.group(1)), float(cpu.group(2)) / float(cpu.group(1))
 
 
 def main():
@@ -69,14 +98,19 @@ def main():
             subprocess.run(["git", "worktree", "remove", "--force", str(other)], cwd=ROOT,
                            capture_output=True)
     print(f"\nreal-time factor, median (range) of {args.repeats} interleaved runs of "
-          f"{args.duration:g} s\n")
-    print(f"| scenario | this tree | {args.commit} | ratio |")
-    print("|---|---|---|---|")
+          f"{args.duration:g} s: wall (as the run prints it) and CPU (in AdvanceTo)\n")
+    print(f"| scenario | this tree, wall | {args.commit}, wall | ratio | this tree, CPU | "
+          f"{args.commit}, CPU | ratio |")
+    print("|---|---|---|---|---|---|---|")
     for scenario, factors in rows:
-        mine, theirs = factors["this tree"], factors[args.commit]
-        cell = [f"{statistics.median(f):.2f} ({min(f):.2f}–{max(f):.2f})" for f in (mine, theirs)]
-        print(f"| {scenario} | {cell[0]} | {cell[1]} | "
-              f"{statistics.median(mine) / statistics.median(theirs):.2f} |")
+        cells = []
+        for kind in (0, 1):
+            mine = [f[kind] for f in factors["this tree"]]
+            theirs = [f[kind] for f in factors[args.commit]]
+            cells += [f"{statistics.median(f):.2f} ({min(f):.2f}–{max(f):.2f})"
+                      for f in (mine, theirs)]
+            cells.append(f"{statistics.median(mine) / statistics.median(theirs):.2f}")
+        print(f"| {scenario} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -277,13 +277,14 @@ def role_sizes(scenario):
     """The symbols of diagrams.roles.MOBILE_ROLES (DLS_GPM_ROLES,
     MOBILE_MULTIPRIORITY_ROLES) for this scenario: nx plant state entries, n
     reduced speeds, m end-effector rows, n_s secondary objectives, n_c
-    support forces; with !MultiPriority, k = m + n_s task rows and p base
-    parameters."""
+    support forces; with !MultiPriority, k = m + n_s task rows, p base
+    parameters and r = 2 n + k + m n resolution entries."""
     sizes = {"nx": 2 * NUM_POSITIONS, "n": NUM_REDUCED, "m": 3,
              "n_s": len(scenario.objectives), "n_c": 3}
     if isinstance(scenario.controller, MultiPriority):
         sizes["k"] = sizes["m"] + sizes["n_s"]
         sizes["p"] = MakeMobileRegressor(scenario.robot.parameters())[0].num_parameters
+        sizes["r"] = 2 * sizes["n"] + sizes["k"] + sizes["m"] * sizes["n"]
     return sizes
 
 
@@ -336,17 +337,16 @@ def _add_multipriority(builder, scenario, measured, trajectory, resolver, contro
         resolver = builder.AddSystem(resolver)
     info = {}
     if controller is None:
-        system, a_true, names = MakeMobileMultiPriorityController(scenario)
+        system, a_true, names = MakeMobileMultiPriorityController(
+            scenario, len(check_objective_specs(scenario.objectives)))
         controller = builder.AddNamedSystem(f"{scenario.controller.mode}_controller", system)
         info = {"a_true": a_true, "parameter_names": names}
     else:
         controller = builder.AddSystem(controller)
     builder.Connect(measured, resolver.GetInputPort("plant_state"))
     builder.Connect(measured, controller.GetInputPort("plant_state"))
-    for name, port in references.items():
-        builder.Connect(port, resolver.GetInputPort(name))
-    for name in ("qdot_r", "qddot_r", "main_task_error", "main_task_jacobian"):
-        builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(references, resolver.GetInputPort("references"))
+    builder.Connect(resolver.GetOutputPort("resolution"), controller.GetInputPort("resolution"))
     roles = MOBILE_MULTIPRIORITY_ROLES
     logs = {"qdot_r": resolver.GetOutputPort("qdot_r"),
             "priority_task_error": resolver.GetOutputPort("task_error"),

@@ -204,8 +204,9 @@ def MakeMobileMultiPriorityResolver(scenario, objective_set):
         else None, num_positions=NUM_POSITIONS)
 
 
-def MakeMobileMultiPriorityController(scenario):
-    """The MultiPriorityController of the scenario (Theorem 1 or 2) and
+def MakeMobileMultiPriorityController(scenario, num_objectives):
+    """The MultiPriorityController of the scenario (Theorem 1 or 2), for a
+    resolver of the end effector and `num_objectives` objective rows, and
     (a, parameter names); ports as
     diagrams.roles.MOBILE_MULTIPRIORITY_ROLES["controller"]."""
     g = scenario.controller
@@ -214,21 +215,21 @@ def MakeMobileMultiPriorityController(scenario):
     controller = MultiPriorityController(
         regressor, a_true, g.initial_estimate_scale * a_true, g.K, g.k1, Gamma, TASK_DIM,
         scenario.control_period, mode=g.mode, num_positions=NUM_POSITIONS,
-        reduced_speeds=REDUCED_SPEEDS)
+        reduced_speeds=REDUCED_SPEEDS, num_task_rows=TASK_DIM + num_objectives)
     return controller, a_true, names
 
 
 def AddTaskReferences(builder, trajectory, targets):
-    """Multiplexers stacking the end-effector path (x_d, ẋ_d, ẍ_d of
-    `trajectory`) with the constant objective targets w_d (ẇ_d = ẅ_d = 0):
-    {name: output port} of 3 + k rows each."""
+    """A multiplexer stacking the end-effector path (x_d, ẋ_d, ẍ_d of
+    `trajectory`) with the constant objective targets w_d (ẇ_d = ẅ_d = 0) into
+    the resolver's references [x_d; w_d; ẋ_d; 0; ẍ_d; 0] (3 (3 + k)); returns
+    its output port."""
     k = len(targets)
-    ports = {}
-    for name, value in (("x_d", targets), ("xdot_d", np.zeros(k)), ("xddot_d", np.zeros(k))):
-        mux = builder.AddNamedSystem(f"stacked_{name}", Multiplexer([TASK_DIM, k]))
+    mux = builder.AddNamedSystem("stacked_references", Multiplexer([TASK_DIM, k] * 3))
+    for i, (name, value) in enumerate((("x_d", targets), ("xdot_d", np.zeros(k)),
+                                       ("xddot_d", np.zeros(k)))):
         source = builder.AddNamedSystem(f"objective_{name}",
                                         ConstantVectorSource(np.asarray(value, dtype=float)))
-        builder.Connect(trajectory.GetOutputPort(name), mux.get_input_port(0))
-        builder.Connect(source.get_output_port(), mux.get_input_port(1))
-        ports[name] = mux.get_output_port()
-    return ports
+        builder.Connect(trajectory.GetOutputPort(name), mux.get_input_port(2 * i))
+        builder.Connect(source.get_output_port(), mux.get_input_port(2 * i + 1))
+    return mux.get_output_port()

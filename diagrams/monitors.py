@@ -2,9 +2,10 @@
 lift-off, a singular main task) and what only warns (a discrete-loop margin
 below 1). `RunMonitor` is the Simulator's monitor (diagrams.simulate); a
 check is a callable root context → None or an event dict with at least
-"type" and "message", evaluated after integration steps at most once per its
-period (`Periodic`); a check with `warnings` and `metrics()` never stops the
-run and reports through the results' meta.
+"type" and "message", with a `period` (s): the monitor calls it after an
+integration step at most once per period (0: after every step); a check
+with `warnings` and `metrics()` never stops the run and reports through the
+results' meta.
 """
 
 import numpy as np
@@ -12,6 +13,10 @@ from pydrake.systems.framework import EventStatus
 
 from systems.adaptive_neural_controller import discrete_loop_margin
 from systems.small_linalg import smallest_singular_value
+
+
+# What the monitor returns after a step that found nothing (made once).
+_NOTHING = EventStatus.DidNothing()
 
 
 class RunMonitor:
@@ -31,6 +36,9 @@ class RunMonitor:
         self._max_speed_sq = max_speed ** 2
         self._names = speed_names
         self._checks = tuple(checks)
+        self._periods = [float(check.period) for check in self._checks]
+        self._due = [-np.inf] * len(self._checks)  # each check's next time (s)
+        self._next_due = -np.inf if self._checks else np.inf
         self.event = None
         self.interrupt = None  # set by a signal handler: an event dict
 
@@ -42,11 +50,25 @@ class RunMonitor:
             event = self._divergence(self._state.CopyToVector())
             if event is not None:
                 return self._fail(root_context, event)
-        for check in self._checks:
-            event = check(root_context)
+        if self._next_due != np.inf and root_context.get_time() >= self._next_due:
+            event = self._run_checks(root_context)
             if event is not None:
                 return self._fail(root_context, event)
-        return EventStatus.DidNothing()
+        return _NOTHING
+
+    def _run_checks(self, root_context):
+        """Calls the checks that are due; the first event, or None."""
+        t = root_context.get_time()
+        due = self._due
+        for i, check in enumerate(self._checks):
+            if t < due[i]:
+                continue
+            due[i] = t + self._periods[i]
+            event = check(root_context)
+            if event is not None:
+                return event
+        self._next_due = min(due)
+        return None
 
     def _divergence(self, x):
         if not np.all(np.isfinite(x)):
@@ -66,20 +88,6 @@ class RunMonitor:
         return EventStatus.Failed(self._plant, self.event["message"])
 
 
-class Periodic:
-    """due(t): True at most once per `period` of simulated time (s; 0: every call)."""
-
-    def __init__(self, period):
-        self._period = float(period)
-        self._next = -np.inf
-
-    def due(self, t):
-        if t < self._next:
-            return False
-        self._next = t + self._period
-        return True
-
-
 def MakeLiftOffCheck(support_forces, period=0.0):
     """The lift-off check: None, or the event dict(type="lift_off", wheel=...,
     support_forces=[...], message=...) for the first contact whose N_i is below
@@ -95,11 +103,8 @@ def MakeLiftOffCheck(support_forces, period=0.0):
     port = support_forces.GetOutputPort("support_forces")
     threshold = support_forces.lift_off_threshold
     names = support_forces.wheel_names
-    gate = Periodic(period)
 
     def check(root_context):
-        if not gate.due(root_context.get_time()):
-            return None
         N = port.Eval(support_forces.GetMyContextFromRoot(root_context))
         if N[0] >= threshold and N[1] >= threshold and N[2] >= threshold:
             return None
@@ -111,6 +116,7 @@ def MakeLiftOffCheck(support_forces, period=0.0):
                 "message": f"{names[i]} wheel lifts off: N = [{N[0]:.1f}, {N[1]:.1f}, "
                            f"{N[2]:.1f}] N (threshold {threshold:g} N)"}
 
+    check.period = period
     return check
 
 
@@ -127,11 +133,8 @@ def MakeSingularityCheck(plant, jacobian, threshold, task, period=0.0):
             checks after every step (about 15 µs a call inside a planar run).
     """
     nq = plant.num_positions()
-    gate = Periodic(period)
 
     def check(root_context):
-        if not gate.due(root_context.get_time()):
-            return None
         # q from the (continuous) state: a third of GetPositions' cost.
         state = plant.GetMyContextFromRoot(root_context).get_continuous_state_vector()
         q = state.CopyToVector()[:nq]
@@ -142,6 +145,7 @@ def MakeSingularityCheck(plant, jacobian, threshold, task, period=0.0):
                 "message": f"main task ({task}) is singular: smallest singular value "
                            f"{sigma:.5g} < singularity_threshold {threshold:g}"}
 
+    check.period = period
     return check
 
 
@@ -174,15 +178,13 @@ class LoopMarginCheck:
         self._speeds = plant.num_positions() + np.asarray(reduced_speeds, dtype=int)
         self._row_names = list(row_names)
         self._gains, self._h = np.asarray(gains, float), h
-        self._gate = Periodic(period)
+        self.period = period
         self._rows = None
         self.warnings = []
         self._lowest = (np.inf, 0.0)
 
     def __call__(self, root_context):
         t = root_context.get_time()
-        if not self._gate.due(t):
-            return None
         state = self._plant.get_state_output_port().Eval(
             self._plant.GetMyContextFromRoot(root_context))
         n, nq = len(self._gains), self._plant.num_positions()

@@ -306,11 +306,13 @@ def task_model(tasks, lengths):
 
 def role_sizes(scenario):
     """The symbols of diagrams.roles.PLANAR_ROLES for this scenario: n joints,
-    m main-task rows, k task rows in all, p model parameters."""
+    m main-task rows, k task rows in all, p model parameters, r = 2 n + k + m n
+    resolution entries."""
     n = scenario.arm.num_links
     dims = [t.dim for t in scenario.tasks]
     return {"n": n, "m": dims[0], "k": sum(dims),
-            "p": num_parameters(scenario.controller.regressor, n)}
+            "p": num_parameters(scenario.controller.regressor, n),
+            "r": 2 * n + sum(dims) + dims[0] * n}
 
 
 def AddPlanarPlant(builder, scenario, with_scene_graph=False):
@@ -361,7 +363,8 @@ def MakePlanarController(scenario, model=None):
     Gamma = c.Gamma if isinstance(c, Adaptive) else np.ones(len(a_true))
     return MultiPriorityController(
         regressor, a_true, c.initial_estimate_scale * a_true,
-        c.K, c.k1, Gamma, dims[0], scenario.control_period, mode=c.name)
+        c.K, c.k1, Gamma, dims[0], scenario.control_period, mode=c.name,
+        num_task_rows=sum(dims))
 
 
 def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
@@ -416,14 +419,12 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
     _, a_true, names = model
 
     state = plant.get_state_output_port()
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
+    builder.Connect(trajectory.GetOutputPort("references"), resolver.GetInputPort("references"))
     measured = MeasuredState(builder, plant, scenario.model_error, scenario.control_period,
                              scenario.duration)
     builder.Connect(measured, resolver.GetInputPort("plant_state"))
     builder.Connect(measured, controller.GetInputPort("plant_state"))
-    for name in ("qdot_r", "qddot_r", "main_task_error", "main_task_jacobian"):
-        builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(resolver.GetOutputPort("resolution"), controller.GetInputPort("resolution"))
     builder.Connect(AppliedActuation(builder, controller.GetOutputPort("actuation"),
                                      scenario.model_error, scenario.control_period),
                     plant.get_actuation_input_port())
@@ -442,7 +443,7 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
     step_loggers = StepLogs(builder, {
-        "position_error": resolver.GetOutputPort("main_task_error"),
+        "position_error": (resolver.GetOutputPort("resolution"), 2 * n, 2 * n + dims[0]),
         "tau": controller.GetOutputPort("actuation")}, scenario.control_period)
     visualizer = None
     if meshcat is not None:

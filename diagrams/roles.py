@@ -11,11 +11,13 @@ each builder):
 
 - planar arm: n joints (4 for the paper's arm; `arm.num_links`), m rows of
   the main task, k task rows in all, p model parameters (5 n − 2 = 18 with
-  the paper's regressor, 4 n − 2 with the tree's: diagrams.planar.num_parameters);
+  the paper's regressor, 4 n − 2 with the tree's: diagrams.planar.num_parameters),
+  r = 2 n + k + m n entries of the resolver's `resolution` [q̇_r; q̈_r; x − x_d;
+  J_1] (systems.multipriority_resolver.resolution_layout);
 - mobile manipulator: nx = 2 nζ plant state entries (16), n reduced speeds
   (5), m end-effector rows (3), n_s secondary objectives (n − m = 2),
   n_c support forces (3); with controller !MultiPriority also k = m + n_s
-  task rows and p base parameters of the reduced dynamics;
+  task rows, p base parameters of the reduced dynamics and r = 2 n + k + m n;
 - planar arm under seed 000's methods: the mobile symbols with nx = 2 n,
   m = 2, n_s = n − 2 (n_c = 3, the objectives' unconnected support_forces).
 
@@ -100,19 +102,20 @@ def _check_size(role, kind, port, expected):
                         f"expected {expected}")
 
 
-_DESIRED = (("x_d", "k"), ("xdot_d", "k"), ("xddot_d", "k"))
-_RESOLVED = (("qdot_r", "n"), ("qddot_r", "n"), ("main_task_error", "m"),
-             ("main_task_jacobian", "m·n"))
+_REFERENCES = (("references", "3·k"),)  # [x_d; ẋ_d; ẍ_d], stacked tasks
+_RESOLUTION = (("resolution", "r"),)  # [q̇_r; q̈_r; x − x_d; J_1 row-major]
+_RESOLVED = (("qdot_r", "n"), ("qddot_r", "n"), ("task_error", "k"))  # parts, logged
 
 # The planar arm's diagram (diagrams.planar.BuildPlanarDiagram).
 PLANAR_ROLES = {role.name: role for role in (
-    Role("trajectory", "desired tasks x_d, ẋ_d, ẍ_d, stacked (m, rad)",
-         outputs=_DESIRED),
-    Role("resolver", "reference joint speeds q̇_r, q̈_r and the task errors",
-         inputs=(("plant_state", "2·n"), *_DESIRED),
-         outputs=(*_RESOLVED, ("task_error", "k"))),
+    Role("trajectory", "desired tasks [x_d; ẋ_d; ẍ_d], stacked (m, rad), and x_d",
+         outputs=(*_REFERENCES, ("x_d", "k"))),
+    Role("resolver", "reference joint speeds q̇_r, q̈_r, the task errors and J_1, in one "
+         "vector, and its parts",
+         inputs=(("plant_state", "2·n"), *_REFERENCES),
+         outputs=(*_RESOLUTION, *_RESOLVED)),
     Role("controller", "joint torques (N m)",
-         inputs=(("plant_state", "2·n"), *_RESOLVED),
+         inputs=(("plant_state", "2·n"), *_RESOLUTION),
          outputs=(("actuation", "n"),),
          optional_outputs=(("lyapunov", "1"), ("a_hat", "p"))),
 )}
@@ -181,11 +184,12 @@ PLANAR_DLS_GPM_ROLES = {
 # parameters of the reduced dynamics).
 MOBILE_MULTIPRIORITY_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
-    Role("resolver", "reference speeds q̇_r, q̈_r of the end effector and the objective rows",
-         inputs=(("plant_state", "nx"), *_DESIRED),
-         outputs=(*_RESOLVED, ("task_error", "k"))),
+    Role("resolver", "reference speeds q̇_r, q̈_r of the end effector and the objective rows, "
+         "the task errors and J_1, in one vector, and its parts",
+         inputs=(("plant_state", "nx"), *_REFERENCES),
+         outputs=(*_RESOLUTION, *_RESOLVED)),
     Role("controller", "wheel and arm torques (N m)",
-         inputs=(("plant_state", "nx"), *_RESOLVED),
+         inputs=(("plant_state", "nx"), *_RESOLUTION),
          outputs=(("actuation", "n"),),
          optional_outputs=(("lyapunov", "1"), ("a_hat", "p"))),
 )}

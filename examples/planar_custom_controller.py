@@ -33,12 +33,12 @@ class ComputedTorqueController(LeafSystem):
     """Computed torque on the resolver's q̇_r, q̈_r, sampled every `period` s
     (zero-order hold). K_D: velocity gain (1/s), one per joint.
 
-    Inputs plant_state [q (rad); q̇ (rad/s)], qdot_r (rad/s), qddot_r (rad/s²),
-    main_task_error, main_task_jacobian (the role has them; unused here);
-    output actuation τ (N m).
+    Inputs plant_state [q (rad); q̇ (rad/s)] and the resolver's resolution
+    [q̇_r (rad/s); q̈_r (rad/s²); task errors (k); J_1 (m_1 n)], of which it
+    reads the first 2 n entries; output actuation τ (N m).
     """
 
-    def __init__(self, K_D, period, main_task_dim=2):
+    def __init__(self, K_D, period, num_task_rows=4, main_task_dim=2):
         super().__init__()
         # The controller's own plant and context (never the simulator's).
         self._plant = MultibodyPlant(time_step=0.0)
@@ -48,10 +48,8 @@ class ComputedTorqueController(LeafSystem):
         n = self._plant.num_velocities()
         self._K_D = np.asarray(K_D, dtype=float)
         self._state = self.DeclareVectorInputPort("plant_state", 2 * n)
-        self._qdot_r = self.DeclareVectorInputPort("qdot_r", n)
-        self._qddot_r = self.DeclareVectorInputPort("qddot_r", n)
-        self.DeclareVectorInputPort("main_task_error", main_task_dim)
-        self.DeclareVectorInputPort("main_task_jacobian", main_task_dim * n)
+        self._resolution = self.DeclareVectorInputPort(
+            "resolution", 2 * n + num_task_rows + main_task_dim * n)
         tau = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Update)
         self.DeclareStateOutputPort("actuation", tau)
@@ -60,7 +58,8 @@ class ComputedTorqueController(LeafSystem):
         x = self._state.Eval(context)
         n = len(self._K_D)
         self._plant.SetPositionsAndVelocities(self._context, x)
-        vdot = self._qddot_r.Eval(context) - self._K_D * (x[n:] - self._qdot_r.Eval(context))
+        r = self._resolution.Eval(context)  # [q̇_r; q̈_r; …]
+        vdot = r[n:2 * n] - self._K_D * (x[n:] - r[:n])
         forces = MultibodyForces(self._plant)  # joint friction, as the plant applies it
         self._plant.CalcForceElementsContribution(self._context, forces)
         discrete_state.set_value(self._plant.CalcInverseDynamics(self._context, vdot, forces))

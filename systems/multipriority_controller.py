@@ -24,8 +24,9 @@ def multipriority_control_step(Y, a_hat, s, Ms, e1, J1, K, k1, a_true, Gamma, h,
     """One control step of Theorem 1 / 2.
 
     Writes τ = Y â − K s − k1 J_1ᵀ x̃_1 into tau and, in adaptive mode, the
-    explicit-Euler estimate â − h Γ Yᵀ s into a_next (else â). Returns V, with
-    Ms = M(q) s and the ½ ãᵀΓ⁻¹ã term only in adaptive mode.
+    explicit-Euler estimate â − h Γ Yᵀ s into a_next (else â; a_next may be
+    a_hat itself, updated in place). Returns V, with Ms = M(q) s and the
+    ½ ãᵀΓ⁻¹ã term only in adaptive mode.
 
     Args:
         Y: regressor (n, p); a_hat, a_true, Gamma: (p,); s, Ms, K: (n,);
@@ -63,7 +64,9 @@ class MultiPriorityController(LeafSystem):
             and speeds q̇ (n), with methods mass_matrix_metric(a) and
             mass_times(q, w, metric) = M(q) w (systems.planar_arm.PlanarRegressor;
             systems.reduced_regressor.ReducedRegressor for a robot whose
-            speeds are a reduction of the plant's velocities).
+            speeds are a reduction of the plant's velocities); optionally
+            control_terms_into(state, resolution, metric, s, Y, Ms), the
+            three in one call (q̇ = v only; PlanarRegressor's is compiled).
         a_true: the plant's parameters a (p,), used only for the monitor V.
         a_hat0: initial (or fixed) estimate â(0) (p,).
         K: diagonal of the velocity gain (n,), N m s.
@@ -74,16 +77,18 @@ class MultiPriorityController(LeafSystem):
         num_positions: n_q, the plant's positions (default n).
         reduced_speeds: indices of q̇ in the plant's velocities v (default:
             q̇ = v, n_q = n); the plant state is [q (n_q); v (n_q)].
+        num_task_rows: Σm, the rows of all tasks (default m_1).
+
+    ``resolution`` is the resolver's [q̇_r; q̈_r; x − x_d; J_1 row-major]
+    (systems.multipriority_resolver.resolution_layout): the controller reads
+    q̇_r, q̈_r, x̃_1 (its first m_1 task rows) and J_1.
 
     .. pydrake_system::
 
         name: MultiPriorityController
         input_ports:
         - plant_state
-        - qdot_r
-        - qddot_r
-        - main_task_error
-        - main_task_jacobian
+        - resolution
         output_ports:
         - actuation
         - a_hat
@@ -91,7 +96,8 @@ class MultiPriorityController(LeafSystem):
     """
 
     def __init__(self, regressor, a_true, a_hat0, K, k1, Gamma, main_task_dim,
-                 control_period, mode="adaptive", num_positions=None, reduced_speeds=None):
+                 control_period, mode="adaptive", num_positions=None, reduced_speeds=None,
+                 num_task_rows=None):
         super().__init__()
         if mode not in CONTROLLER_MODES:
             raise ValueError(f"controller mode {mode!r} is not one of {CONTROLLER_MODES}")
@@ -115,12 +121,16 @@ class MultiPriorityController(LeafSystem):
         self._Gamma = np.asarray(Gamma, float)
         self._adaptive = mode == "adaptive"
         self._h = control_period
+        self._fused = self._speeds is None and hasattr(regressor, "control_terms_into")
+        self._s, self._Ms = np.empty(n), np.empty(n)
+        self._Y_values = np.empty((n, len(self._a)))
 
+        k = main_task_dim if num_task_rows is None else int(num_task_rows)
+        self._e1 = slice(2 * n, 2 * n + main_task_dim)
+        self._J1 = slice(2 * n + k, 2 * n + k + main_task_dim * n)
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * self._nq)
-        self._qdr_port = self.DeclareVectorInputPort("qdot_r", n)
-        self._qddr_port = self.DeclareVectorInputPort("qddot_r", n)
-        self._e1_port = self.DeclareVectorInputPort("main_task_error", main_task_dim)
-        self._J1_port = self.DeclareVectorInputPort("main_task_jacobian", main_task_dim * n)
+        self._resolution_port = self.DeclareVectorInputPort(
+            "resolution", 2 * n + k + main_task_dim * n)
 
         self._tau_index = self.DeclareDiscreteState(n)
         self._a_index = self.DeclareDiscreteState(BasicVector(np.asarray(a_hat0, float)))
@@ -137,22 +147,25 @@ class MultiPriorityController(LeafSystem):
         self._update(context, discrete_state, step=0.0)
 
     def _update(self, context, discrete_state, step=None):
+        # discrete_state holds the current τ, â, V: â is read and advanced in place.
         n = self._n
         x = self._state_port.Eval(context)
-        if self._speeds is None:
-            q, qd = x[:n], x[n:]
+        r = self._resolution_port.Eval(context)
+        if self._fused:
+            s, Y, Ms = self._s, self._Y_values, self._Ms
+            self._Y.control_terms_into(x, r, self._G_true, s, Y, Ms)
         else:
-            q, qd = x[:self._nq], x[self._speeds]
-        qd_r = self._qdr_port.Eval(context)
-        s = qd - qd_r
-        Y = self._Y(q, qd, qd_r, self._qddr_port.Eval(context))
-        a_hat = context.get_discrete_state(self._a_index).value()
-        tau = np.empty(n)
-        a_next = np.empty_like(a_hat)
+            if self._speeds is None:
+                q, qd = x[:n], x[n:]
+            else:
+                q, qd = x[:self._nq], x[self._speeds]
+            qd_r = r[:n]
+            s = qd - qd_r
+            Y = self._Y(q, qd, qd_r, r[n:2 * n])
+            Ms = self._Y.mass_times(q, s, self._G_true)
+        a_hat = discrete_state.get_mutable_value(self._a_index)
         V = multipriority_control_step(
-            Y, a_hat, s, self._Y.mass_times(q, s, self._G_true), self._e1_port.Eval(context),
-            self._J1_port.Eval(context).reshape(self._m1, n), self._K, self._k1, self._a,
-            self._Gamma, self._h if step is None else step, self._adaptive, tau, a_next)
-        discrete_state.set_value(self._tau_index, tau)
-        discrete_state.set_value(self._a_index, a_next)
-        discrete_state.set_value(self._V_index, np.array([V]))
+            Y, a_hat, s, Ms, r[self._e1], r[self._J1].reshape(self._m1, n), self._K, self._k1,
+            self._a, self._Gamma, self._h if step is None else step, self._adaptive,
+            discrete_state.get_mutable_value(self._tau_index), a_hat)
+        discrete_state.get_mutable_value(self._V_index)[0] = V

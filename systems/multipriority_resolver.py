@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
+from systems.cached_outputs import DeclareVectorOutputParts
 from systems.small_linalg import damped_right_pinv, matmul_into
 
 RESOLVER_METHODS = ("recursive", "chiaverini")
@@ -114,7 +114,29 @@ def resolve_chiaverini(J, xdot_c, offsets, damping_sq, qd_r):
             qd += step
 
 
-_RESOLVERS = {"recursive": resolve_recursive, "chiaverini": resolve_chiaverini}
+@njit(cache=True)
+def resolve_into(chiaverini, J, x, references, gain, h, offsets, damping_sq,
+                 projector_damping_sq, m1, xdot_c, qd_r, out):
+    """One control step's resolution after the kinematics of the batch
+    [t, t + h, t − h]: ẋ_c (`commanded_task_velocities`), q̇_r of the batch
+    (`resolve_chiaverini` if chiaverini, else `resolve_recursive` with
+    projector_damping_sq) into the scratch arrays xdot_c and qd_r, and the
+    resolution vector into out (`resolution_into`)."""
+    commanded_task_velocities(x, references, gain, h, xdot_c)
+    if chiaverini:
+        resolve_chiaverini(J, xdot_c, offsets, damping_sq, qd_r)
+    else:
+        resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r, projector_damping_sq)
+    resolution_into(x, J, qd_r, references, m1, h, out)
+
+
+def resolution_layout(num_joints, task_dims):
+    """(name, start, stop) of the parts of the resolution vector
+    [q̇_r (n); q̈_r (n); x − x_d (Σm); J_1 row-major (m_1 n)]."""
+    n, k, m1 = num_joints, int(sum(task_dims)), int(task_dims[0])
+    return [("qdot_r", 0, n), ("qddot_r", n, 2 * n), ("task_error", 2 * n, 2 * n + k),
+            ("main_task_error", 2 * n, 2 * n + m1),
+            ("main_task_jacobian", 2 * n + k, 2 * n + k + m1 * n)]
 
 
 class MultiPriorityResolver(LeafSystem):
@@ -143,36 +165,39 @@ class MultiPriorityResolver(LeafSystem):
         name: MultiPriorityResolver
         input_ports:
         - plant_state
-        - x_d
-        - xdot_d
-        - xddot_d
+        - references
         output_ports:
+        - resolution
         - qdot_r
         - qddot_r
         - task_error
         - main_task_error
         - main_task_jacobian
 
-    ``plant_state`` is [q; v] (2 n_q); ``x_d``, ``xdot_d``, ``xddot_d`` the stacked
-    desired tasks (Σm); ``task_error`` is x − x_d (Σm), ``main_task_error`` its
-    first m_1 entries, ``main_task_jacobian`` J_1 row-major (m_1 n).
+    ``plant_state`` is [q; v] (2 n_q); ``references`` the stacked desired tasks
+    [x_d; ẋ_d; ẍ_d] (3 Σm); ``resolution`` = [q̇_r; q̈_r; x − x_d; J_1 row-major]
+    (2 n + Σm + m_1 n, what the controller reads), the other outputs its parts
+    (`resolution_layout`): ``task_error`` x − x_d (Σm), ``main_task_error`` its
+    first m_1 entries, ``main_task_jacobian`` J_1 (m_1 n).
     """
 
     def __init__(self, kinematics, task_dims, gains, num_joints, damping=None,
                  damping_start_times=None, method="recursive", projector_damping=None,
                  num_positions=None):
         super().__init__()
-        if method not in _RESOLVERS:
+        if method not in RESOLVER_METHODS:
             raise ValueError(f"resolver method {method!r} is not one of {RESOLVER_METHODS}")
         if projector_damping is not None and method != "recursive":
             raise ValueError(f"resolver method {method!r} has no projector_damping (its "
                              f"projector is that of the stacked higher tasks; use 'recursive')")
         k = len(task_dims)
         m_total = int(sum(task_dims))
+        self._nq = num_joints if num_positions is None else int(num_positions)
         self._resolution = TaskResolution(
-            kinematics, _RESOLVERS[method], task_dims,
+            kinematics, method, task_dims,
             np.concatenate([np.broadcast_to(np.asarray(g, float), (m,))
                             for g, m in zip(gains, task_dims)]),
+            num_joints, self._nq,
             projector_damping_sq=None if projector_damping is None else np.square(
                 np.asarray(projector_damping, dtype=float)))
         self._damping_sq = np.square(np.asarray(damping if damping is not None else np.zeros(k),
@@ -180,29 +205,21 @@ class MultiPriorityResolver(LeafSystem):
         self._damping_start = np.asarray(
             damping_start_times if damping_start_times is not None else np.zeros(k), dtype=float)
         self._damping_scheduled = bool(np.any(self._damping_start > 0.0))
-        self._nq = num_joints if num_positions is None else int(num_positions)
-        m1 = task_dims[0]
 
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * self._nq)
-        self._xd_port = self.DeclareVectorInputPort("x_d", m_total)
-        self._xdd_port = self.DeclareVectorInputPort("xdot_d", m_total)
-        self._xddd_port = self.DeclareVectorInputPort("xddot_d", m_total)
-        DeclareCachedOutputs(
-            self, "resolution", self._calc_resolution,
-            {self.all_input_ports_ticket(), self.time_ticket()},
-            [(name, size, name) for name, size in (
-                ("qdot_r", num_joints), ("qddot_r", num_joints), ("task_error", m_total),
-                ("main_task_error", m1), ("main_task_jacobian", m1 * num_joints))])
+        self._references_port = self.DeclareVectorInputPort("references", 3 * m_total)
+        layout = resolution_layout(num_joints, task_dims)
+        wide = self.DeclareVectorOutputPort("resolution", layout[-1][2], self._calc_resolution,
+                                            {self.all_input_ports_ticket(), self.time_ticket()})
+        DeclareVectorOutputParts(self, wide, layout)
 
-    def _calc_resolution(self, context, abstract_value):
+    def _calc_resolution(self, context, output):
         state = self._state_port.Eval(context)
-        n = self._nq
         damping_sq = self._damping_sq
         if self._damping_scheduled:
             damping_sq = np.where(context.get_time() >= self._damping_start, damping_sq, 0.0)
-        abstract_value.set_value(self._resolution(
-            state[:n], state[n:], self._xd_port.Eval(context), self._xdd_port.Eval(context),
-            self._xddd_port.Eval(context), damping_sq))
+        self._resolution.into(state, self._references_port.Eval(context), damping_sq,
+                              output.get_mutable_value())
 
 
 class TaskResolution:
@@ -210,61 +227,87 @@ class TaskResolution:
 
     Evaluates the resolution at (q, x_d, ẋ_d) and at ± h along (q̇, ẋ_d, ẍ_d) in
     one batch of three; q̈_r is the central difference. q has n_q entries and
-    q̇ is its rate; q̇_r has the n columns of the kinematics' J.
+    q̇ is its rate; q̇_r has the n columns of the kinematics' J. The batch's
+    arrays are allocated once, here. method: "recursive" or "chiaverini"
+    (MultiPriorityResolver's).
     """
 
-    def __init__(self, kinematics, resolve, task_dims, gain, h=_DIFF_STEP,
-                 projector_damping_sq=None):
+    def __init__(self, kinematics, method, task_dims, gain, num_joints, num_positions=None,
+                 h=_DIFF_STEP, projector_damping_sq=None):
         self._kinematics = kinematics
-        self._projector_damping_sq = projector_damping_sq
-        self._resolve = resolve
+        # λ_i² of the projectors: 0 is the exact projector (as None in resolve_recursive).
+        self._projector_damping_sq = (np.zeros(len(task_dims)) if projector_damping_sq is None
+                                      else projector_damping_sq)
+        self._chiaverini = method == "chiaverini"
         self._offsets = np.cumsum([0, *task_dims]).astype(np.int64)
         self._m1 = int(task_dims[0])
         self._gain = gain
         self._h = h
+        self._layout = resolution_layout(num_joints, task_dims)
+        nq = num_joints if num_positions is None else num_positions
+        self._q_batch = np.empty((3, nq))
+        self._xdot_c = np.empty((3, int(sum(task_dims))))
+        self._qd_r = np.empty((3, num_joints))
 
-    def __call__(self, q, qd, x_d, xd_d, xdd_d, damping_sq):
-        """Returns a dict: qdot_r, qddot_r, task_error, main_task_error and
-        main_task_jacobian (row-major)."""
-        qb = np.empty((3, q.shape[0]))
-        perturb_along(q, qd, self._h, qb)
-        x, J = self._kinematics(qb)
-        xdot_c = np.empty((3, x_d.shape[0]))
-        commanded_task_velocities(x, x_d, xd_d, xdd_d, self._gain, self._h, xdot_c)
-        qd_r = np.empty((3, J.shape[2]))
-        if self._projector_damping_sq is None:
-            self._resolve(J, xdot_c, self._offsets, damping_sq, qd_r)
-        else:
-            self._resolve(J, xdot_c, self._offsets, damping_sq, qd_r,
-                          self._projector_damping_sq)
-        error = x[0] - x_d
-        m1 = self._m1
-        return {
-            "qdot_r": qd_r[0],
-            "qddot_r": (qd_r[1] - qd_r[2]) * (0.5 / self._h),
-            "task_error": error,
-            "main_task_error": error[:m1],
-            "main_task_jacobian": J[0, :m1].ravel(),
-        }
+    def into(self, state, references, damping_sq, out):
+        """The resolution vector (`resolution_layout`) into out.
 
+        Args:
+            state: [q; q̇] (2 n_q).
+            references: [x_d; ẋ_d; ẍ_d] (3 Σm).
+            damping_sq: λ_i² of each task.
+        """
+        perturb_along(state, self._h, self._q_batch)
+        x, J = self._kinematics(self._q_batch)
+        resolve_into(self._chiaverini, J, x, references, self._gain, self._h, self._offsets,
+                     damping_sq, self._projector_damping_sq, self._m1, self._xdot_c, self._qd_r,
+                     out)
 
-@njit(cache=True)
-def perturb_along(y, y_dot, h, out):
-    """out = [y, y + h ẏ, y − h ẏ] (3, len(y))."""
-    for i in range(y.shape[0]):
-        out[0, i] = y[i]
-        out[1, i] = y[i] + h * y_dot[i]
-        out[2, i] = y[i] - h * y_dot[i]
+    def __call__(self, state, references, damping_sq):
+        """The resolution's parts as a dict of arrays (qdot_r, qddot_r,
+        task_error, main_task_error, main_task_jacobian)."""
+        out = np.empty(self._layout[-1][2])
+        self.into(state, references, damping_sq, out)
+        return {name: out[start:stop] for name, start, stop in self._layout}
 
 
 @njit(cache=True)
-def commanded_task_velocities(x, x_d, xd_d, xdd_d, gain, h, out):
+def perturb_along(state, h, out):
+    """out = [y, y + h ẏ, y − h ẏ] (3, n_q) for state = [y; ẏ] (2 n_q)."""
+    nq = out.shape[1]
+    for i in range(nq):
+        out[0, i] = state[i]
+        out[1, i] = state[i] + h * state[nq + i]
+        out[2, i] = state[i] - h * state[nq + i]
+
+
+@njit(cache=True)
+def commanded_task_velocities(x, references, gain, h, out):
     """ẋ_c = ẋ_d + Λ (x_d − x) for the batch [t, t + h, t − h] of
-    `perturb_along`, with x_d and ẋ_d advanced by ± h along ẋ_d and ẍ_d."""
+    `perturb_along`, with x_d and ẋ_d advanced by ± h along ẋ_d and ẍ_d;
+    references = [x_d; ẋ_d; ẍ_d] (3 Σm)."""
+    k = out.shape[1]
     for b, sign in ((0, 0.0), (1, 1.0), (2, -1.0)):
-        for i in range(x_d.shape[0]):
-            out[b, i] = (xd_d[i] + sign * h * xdd_d[i]
-                         + gain[i] * (x_d[i] + sign * h * xd_d[i] - x[b, i]))
+        for i in range(k):
+            out[b, i] = (references[k + i] + sign * h * references[2 * k + i]
+                         + gain[i] * (references[i] + sign * h * references[k + i] - x[b, i]))
+
+
+@njit(cache=True)
+def resolution_into(x, J, qd_r, references, m1, h, out):
+    """out = [q̇_r; q̈_r; x − x_d; J_1 row-major] from the batch [t, t + h, t − h]:
+    q̈_r the central difference of its q̇_r rows, x and J_1 at t."""
+    n = qd_r.shape[1]
+    k = x.shape[1]
+    for i in range(n):
+        out[i] = qd_r[0, i]
+        out[n + i] = (qd_r[1, i] - qd_r[2, i]) * (0.5 / h)
+    for i in range(k):
+        out[2 * n + i] = x[0, i] - references[i]
+    o = 2 * n + k
+    for a in range(m1):
+        for i in range(n):
+            out[o + a * n + i] = J[0, a, i]
 
 
 def task_singular_values(J, task_dims, projected=True):

@@ -318,6 +318,11 @@ class PlanarRegressor:
         planar_mass_times(metric, q, w, out)
         return out
 
+    def control_terms_into(self, state, resolution, metric, s, Y, Ms):
+        """s = q̇ − q̇_r, Y(q, q̇, q̇_r, q̈_r) and M(q) s in one compiled call,
+        for state = [q; q̇] and resolution = [q̇_r; q̈_r; …] (the resolver's)."""
+        planar_control_terms(self._G, metric, state, resolution, s, Y, Ms)
+
 
 @njit(cache=True)
 def planar_regressor(G, q, qd, qd_r, qdd_r, Y):
@@ -344,6 +349,19 @@ def planar_regressor(G, q, qd, qd_r, qdd_r, Y):
     for k in range(n):
         for j in range(n):
             Y[k, P + j] = qd_r[k] if k == j else 0.0
+
+
+@njit(cache=True)
+def planar_control_terms(G, metric, state, resolution, s, Y, Ms):
+    """s = q̇ − q̇_r, Y (`planar_regressor`) and M(q) s (`planar_mass_times`)
+    for state = [q; q̇] and resolution = [q̇_r; q̈_r; …]."""
+    n = s.shape[0]
+    q, qd = state[:n], state[n:2 * n]
+    qd_r = resolution[:n]
+    for i in range(n):
+        s[i] = qd[i] - qd_r[i]
+    planar_regressor(G, q, qd, qd_r, resolution[n:2 * n], Y)
+    planar_mass_times(metric, q, s, Ms)
 
 
 @njit(cache=True)

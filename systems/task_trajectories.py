@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
+from systems.cached_outputs import DeclareVectorOutputParts
 
 
 class TaskReferences:
@@ -40,37 +40,45 @@ class TaskReferences:
             start += m
 
     def __call__(self, t):
-        """(x_d, ẋ_d, ẍ_d) at time t (s)."""
-        out = np.empty((3, self.size))
+        """(x_d, ẋ_d, ẍ_d) at time t (s), the rows of a (3, Σm) array."""
+        out = np.empty(3 * self.size)
+        self.into(t, out)
+        return out.reshape(3, self.size)
+
+    def into(self, t, out):
+        """[x_d; ẋ_d; ẍ_d] at time t (s) into the flat array out (3 Σm)."""
         circle_and_ramp_references(t, self._offset, self._rate, self._radius, out)
-        return out
 
 
 @njit(cache=True)
 def circle_and_ramp_references(t, offset, rate, radius, out):
-    """Rows of out: x_d, ẋ_d, ẍ_d. A row with ρ > 0 starts a circle (two rows)."""
+    """out (3 m, flat) = [x_d; ẋ_d; ẍ_d]. A row with ρ > 0 starts a circle
+    (two rows)."""
+    m = offset.shape[0]
     i = 0
-    while i < offset.shape[0]:
+    while i < m:
         w = rate[i]
         if radius[i] > 0.0:
             rho = radius[i]
             s, c = np.sin(w * t), np.cos(w * t)
-            out[0, i], out[0, i + 1] = offset[i] + rho * s, offset[i + 1] + rho * c
-            out[1, i], out[1, i + 1] = rho * w * c, -rho * w * s
-            out[2, i], out[2, i + 1] = -rho * w * w * s, -rho * w * w * c
+            out[i], out[i + 1] = offset[i] + rho * s, offset[i + 1] + rho * c
+            out[m + i], out[m + i + 1] = rho * w * c, -rho * w * s
+            out[2 * m + i], out[2 * m + i + 1] = -rho * w * w * s, -rho * w * w * c
             i += 2
         else:
-            out[0, i], out[1, i], out[2, i] = offset[i] + w * t, w, 0.0
+            out[i], out[m + i], out[2 * m + i] = offset[i] + w * t, w, 0.0
             i += 1
 
 
 class TaskTrajectories(LeafSystem):
-    """Source of the desired tasks and their first two time derivatives.
+    """Source of the desired tasks and their first two time derivatives:
+    ``references`` = [x_d; ẋ_d; ẍ_d] (3 Σm), and its parts.
 
     .. pydrake_system::
 
         name: TaskTrajectories
         output_ports:
+        - references
         - x_d
         - xdot_d
         - xddot_d
@@ -80,8 +88,10 @@ class TaskTrajectories(LeafSystem):
         super().__init__()
         self._references = references
         m = references.size
-        DeclareCachedOutputs(self, "references", self._calc_references, {self.time_ticket()},
-                             [("x_d", m, 0), ("xdot_d", m, 1), ("xddot_d", m, 2)])
+        wide = self.DeclareVectorOutputPort("references", 3 * m, self._calc_references,
+                                            {self.time_ticket()})
+        DeclareVectorOutputParts(self, wide, [("x_d", 0, m), ("xdot_d", m, 2 * m),
+                                              ("xddot_d", 2 * m, 3 * m)])
 
-    def _calc_references(self, context, abstract_value):
-        abstract_value.set_value(self._references(context.get_time()))
+    def _calc_references(self, context, output):
+        self._references.into(context.get_time(), output.get_mutable_value())

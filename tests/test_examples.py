@@ -145,8 +145,7 @@ def planar_scenario():
 
 
 def controller_ports(**changes):
-    inputs = {"plant_state": 8, "qdot_r": 4, "qddot_r": 4, "main_task_error": 2,
-              "main_task_jacobian": 8}
+    inputs = {"plant_state": 8, "resolution": 20}
     inputs.update(changes)
     return {k: v for k, v in inputs.items() if v is not None}
 
@@ -176,17 +175,16 @@ def test_mobile_role_sizes_are_those_of_the_shipped_systems(name, roles):
 
 
 @pytest.mark.parametrize("inputs, outputs, message", [
-    (controller_ports(qdot_r=3), {"actuation": 4},
-     "controller: input port 'qdot_r' has size 3, expected 4"),
-    (controller_ports(qdot_r=None), {"actuation": 4},
-     "controller: no input port 'qdot_r' (needs plant_state, qdot_r, qddot_r, "
-     "main_task_error, main_task_jacobian)"),
+    (controller_ports(resolution=19), {"actuation": 4},
+     "controller: input port 'resolution' has size 19, expected 20"),
+    (controller_ports(resolution=None), {"actuation": 4},
+     "controller: no input port 'resolution' (needs plant_state, resolution)"),
     (controller_ports(), {"torque": 4}, "controller: no output port 'actuation' (needs actuation)"),
     (controller_ports(), {"actuation": 2}, "controller: output port 'actuation' has size 2, "
                                            "expected 4"),
     (controller_ports(gains=3), {"actuation": 4},
      "controller: input port 'gains' is not one the builder connects (inputs: plant_state, "
-     "qdot_r, qddot_r, main_task_error, main_task_jacobian)"),
+     "resolution)"),
     (controller_ports(), {"actuation": 4, "a_hat": 5},
      "controller: output port 'a_hat' has size 5, expected 18"),
 ])

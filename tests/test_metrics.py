@@ -120,3 +120,17 @@ def test_tip_over_window_mean_and_objective_by_name():
     assert m["min_w2"] == pytest.approx(-100.0)
     assert m["min_w1"] == pytest.approx(0.09, abs=1e-6)  # the manipulability column, not 7
     assert m["min_w1_time"] == pytest.approx(3.0, abs=H)
+
+
+@pytest.mark.parametrize("start, stop", [(0, 1), (1, 2)])
+def test_a_step_logger_of_part_of_a_port_logs_those_entries(start, stop):
+    builder = DiagramBuilder()
+    port = builder.AddSystem(HalfRateLimitCycle()).get_output_port()
+    whole = StepLogs(builder, {"whole": port}, H)["whole"]
+    part = StepLogs(builder, {"part": (port, start, stop)}, H)["part"]
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(0.05)
+    context = simulator.get_context()
+    np.testing.assert_array_equal(part.FindLog(context).data(),
+                                  whole.FindLog(context).data()[start:stop])
+    assert part.FindLog(context).num_samples() == 51

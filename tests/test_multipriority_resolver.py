@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from systems.multipriority_resolver import (MultiPriorityResolver, TaskResolution,
-                                            resolve_chiaverini, resolve_recursive)
+                                            resolution_layout, resolve_chiaverini,
+                                            resolve_recursive)
 from systems.planar_arm import PAPER_ARM, PlanarTaskKinematics
 from systems.small_linalg import damped_right_pinv
 
@@ -108,12 +109,13 @@ def test_damping_bounds_velocity_at_algorithmic_singularity():
 def test_qddot_r_is_time_derivative_of_qdot_r():
     # Directional derivative at one instant vs a finite difference of q̇_r(q(t), t)
     # along a path q(t) = q0 + q̇ t, x_d(t) = x_d0 + ẋ_d t + ½ ẍ_d t².
-    resolution = TaskResolution(kinematics, resolve_recursive, DIMS, np.array([5, 5, 4, 4.0]))
+    resolution = TaskResolution(kinematics, "recursive", DIMS, np.array([5, 5, 4, 4.0]), 4)
     q0, qd = np.array([0.87, 1.7, -1.6, 0.85]), rng.normal(size=4)
     x0, xd, xdd = rng.normal(size=(3, 4))
 
     def at(t):
-        return resolution(q0 + qd * t, qd, x0 + xd * t + 0.5 * xdd * t * t, xd + xdd * t, xdd,
+        return resolution(np.concatenate([q0 + qd * t, qd]),
+                          np.concatenate([x0 + xd * t + 0.5 * xdd * t * t, xd + xdd * t, xdd]),
                           np.zeros(3))
     h = 1e-4
     fd = (at(h)["qdot_r"] - at(-h)["qdot_r"]) / (2 * h)
@@ -134,13 +136,22 @@ def test_qddot_r_along_simulated_motion(planar_nonlinear_run):
 def test_resolver_system_ports():
     resolver = MultiPriorityResolver(kinematics, DIMS, [[5, 5], [4], [4]], 4)
     names = [resolver.get_output_port(i).get_name() for i in range(resolver.num_output_ports())]
-    assert names == ["qdot_r", "qddot_r", "task_error", "main_task_error", "main_task_jacobian"]
+    assert names == ["resolution", "qdot_r", "qddot_r", "task_error", "main_task_error",
+                     "main_task_jacobian"]
     context = resolver.CreateDefaultContext()
     q = np.array([0.87, 1.7, -1.6, 0.85])
     resolver.GetInputPort("plant_state").FixValue(context, np.concatenate([q, np.zeros(4)]))
     x, J = kinematics(q[None])
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        resolver.GetInputPort(name).FixValue(context, x[0] if name == "x_d" else np.zeros(4))
-    np.testing.assert_allclose(resolver.GetOutputPort("qdot_r").Eval(context), 0, atol=1e-12)
+    x_d = x[0] + [0.01, -0.02, 0.0, 0.03]
+    resolver.GetInputPort("references").FixValue(context, np.concatenate([x_d, np.zeros(8)]))
+    wide = resolver.GetOutputPort("resolution").Eval(context)
+    assert wide.shape == (2 * 4 + 4 + 2 * 4,)
+    for name, start, stop in resolution_layout(4, DIMS):  # the parts are slices of the whole
+        np.testing.assert_array_equal(resolver.GetOutputPort(name).Eval(context),
+                                      wide[start:stop])
+    np.testing.assert_allclose(resolver.GetOutputPort("task_error").Eval(context), x[0] - x_d)
     np.testing.assert_allclose(resolver.GetOutputPort("main_task_jacobian").Eval(context),
                                J[0, :2].ravel())
+    # at rest, q̇_r = J_A⁻¹ Λ (x_d − x) (Σm = n: every task met)
+    np.testing.assert_allclose(resolver.GetOutputPort("qdot_r").Eval(context),
+                               np.linalg.solve(J[0], [5, 5, 4, 4] * (x_d - x[0])), rtol=1e-9)

@@ -147,7 +147,7 @@ def test_short_closed_loop_run_tracks_on_a_chain(n, regressor):
                                         ("planar_adaptive_8link_tree", 8, 30)])
 def test_shipped_chain_scenarios_build(name, n, p):
     _, scenario = load_scenario(name, SCHEMAS)
-    assert role_sizes(scenario) == {"n": n, "m": 2, "k": 4, "p": p}
+    assert role_sizes(scenario) == {"n": n, "m": 2, "k": 4, "p": p, "r": 2 * n + 4 + 2 * n}
     built = BuildPlanarDiagram(scenario)
     assert built.plant.num_velocities() == n
     assert len(built.info["a_true"]) == len(built.info["parameter_names"]) == p
