@@ -23,29 +23,20 @@ Signals (keys of the step arrays):
 import math
 
 import numpy as np
-from pydrake.systems.primitives import Demultiplexer, LogVectorOutput
+
+from diagrams.logs import LogPorts
 
 # The paper's tip-over window (seed 000, Sec. IV: "between 8 and 12 s").
 TIP_OVER_WINDOW = (8.0, 12.0)
 
 
 def StepLogs(builder, ports, control_period):
-    """Loggers of `ports` at the control period, offset 0 like the
-    controllers: one sample per control step (see the module doc for its
-    timing). `ports`: dict key → output port, or → (port, start, stop) to log
-    the entries [start, stop) of a wider port (selected by a Demultiplexer,
-    in C++). Returns dict key → VectorLogSink."""
-    loggers = {}
-    for name, port in ports.items():
-        if isinstance(port, tuple):
-            port, start, stop = port
-            sizes = [size for size in (start, stop - start, port.size() - stop) if size > 0]
-            split = builder.AddNamedSystem(f"step_select_{name}", Demultiplexer(sizes))
-            builder.Connect(port, split.get_input_port())
-            port = split.get_output_port(int(start > 0))
-        loggers[name] = LogVectorOutput(port, builder, control_period)
-        loggers[name].set_name(f"step_log_{name}")
-    return loggers
+    """Logs `ports` at the control period, offset 0 like the controllers: one
+    sample per control step (see the module doc for its timing), all through
+    one logger (diagrams.logs.LogPorts). `ports`: dict key → output port, or
+    → (port, start, stop) to log the entries [start, stop) of a wider port.
+    Returns dict key → diagrams.logs.LoggedColumns."""
+    return LogPorts(builder, ports, control_period, "step_log")
 
 
 def _extreme(t, values, pick):

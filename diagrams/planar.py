@@ -14,8 +14,8 @@ import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
+from diagrams.logs import LogPorts
 from diagrams.metrics import StepLogs
 from diagrams.roles import PLANAR_ROLES, check_role, present_outputs
 from diagrams.scenario_base import Scenario
@@ -27,7 +27,7 @@ from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from systems.multipriority_controller import MultiPriorityController
 from systems.multipriority_resolver import (RESOLVER_METHODS, MultiPriorityResolver,
-                                            task_singular_values)
+                                            resolution_layout, task_singular_values)
 from systems.base_parameter_regressor import BaseParameterRegressor
 from systems.planar_arm import (PAPER_ARM, AddPlanarArm, MakePlanarArmPlant, PlanarArmParameters,
                                 PlanarRegressor, PlanarTaskKinematics, end_effector_position,
@@ -429,21 +429,18 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
                                      scenario.model_error, scenario.control_period),
                     plant.get_actuation_input_port())
 
-    period = scenario.log_period
-    loggers = {
-        "state": LogVectorOutput(state, builder, period),
-        "tau": LogVectorOutput(controller.GetOutputPort("actuation"), builder, period),
-        "task_error": LogVectorOutput(resolver.GetOutputPort("task_error"), builder, period),
-        "x_d": LogVectorOutput(trajectory.GetOutputPort("x_d"), builder, period),
-        "qdot_r": LogVectorOutput(resolver.GetOutputPort("qdot_r"), builder, period),
-        "qddot_r": LogVectorOutput(resolver.GetOutputPort("qddot_r"), builder, period),
+    resolution = resolver.GetOutputPort("resolution")
+    logged = {
+        "state": state,
+        "tau": controller.GetOutputPort("actuation"),
+        **{name: (resolution, start, stop) for name, start, stop in resolution_layout(n, dims)
+           if name in ("task_error", "qdot_r", "qddot_r")},
+        "x_d": (trajectory.GetOutputPort("references"), 0, sizes["k"]),
+        **{name: controller.GetOutputPort(name) for name in logged_outputs},
     }
-    for name in logged_outputs:
-        loggers[name] = LogVectorOutput(controller.GetOutputPort(name), builder, period)
-    for name, logger in loggers.items():
-        logger.set_name(f"log_{name}")
+    loggers = LogPorts(builder, logged, scenario.log_period, "log")
     step_loggers = StepLogs(builder, {
-        "position_error": (resolver.GetOutputPort("resolution"), 2 * n, 2 * n + dims[0]),
+        "position_error": (resolution, 2 * n, 2 * n + dims[0]),
         "tau": controller.GetOutputPort("actuation")}, scenario.control_period)
     visualizer = None
     if meshcat is not None:

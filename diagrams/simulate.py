@@ -65,7 +65,7 @@ class BuiltDiagram:
 
     diagram: object  # the pydrake Diagram
     plant: object  # its MultibodyPlant (the run's state)
-    loggers: dict  # results key → VectorLogSink ('state' is split into q and v)
+    loggers: dict  # results key → VectorLogSink or diagrams.logs.LoggedColumns (state → q, v)
     initial_state: np.ndarray  # [q; v] of the plant at t = 0
     info: dict  # data for the results file: numeric → arrays, the rest → meta["info"]
     checks: list = dc.field(default_factory=list)  # run checks (see diagrams.monitors.RunMonitor)
