@@ -412,8 +412,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
         kinematics, plant.num_positions(), plant.num_velocities(), REDUCED_SPEEDS))
     builder.Connect(state, errors.GetInputPort("plant_state"))
-    for name in ("x_d", "xdot_d"):
-        builder.Connect(trajectory.GetOutputPort(name), errors.GetInputPort(name))
+    builder.Connect(trajectory.GetOutputPort("references"), errors.GetInputPort("references"))
 
     checks = [MakeLiftOffCheck(support, scenario.lift_off_check_period)]
     g = scenario.controller

@@ -206,8 +206,7 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
         model.kinematics, n, n, speeds, task_dim=TASK_DIM))
     builder.Connect(plant.get_state_output_port(), errors.GetInputPort("plant_state"))
-    for name in ("x_d", "xdot_d"):
-        builder.Connect(trajectory.GetOutputPort(name), errors.GetInputPort(name))
+    builder.Connect(trajectory.GetOutputPort("references"), errors.GetInputPort("references"))
 
     g = scenario.controller
     if isinstance(g, Rannc):

@@ -118,10 +118,11 @@ PLANAR_ROLES = {role.name: role for role in (
 )}
 
 _PATH = (("x_d", "m"), ("xdot_d", "m"), ("xddot_d", "m"))
+_REFERENCES = (("references", "3·m"),)
 _EXTENDED = tuple((name, "n") for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed"))
 _MOBILE_COMMON = (
-    Role("trajectory", "desired end-effector path p_d, ṗ_d, p̈_d (m, m/s, m/s²)",
-         outputs=_PATH),
+    Role("trajectory", "desired end-effector path [p_d; ṗ_d; p̈_d] (m, m/s, m/s²) and its parts",
+         outputs=(*_REFERENCES, *_PATH)),
     Role("objectives", "secondary objectives w, ∂w/∂q (row-major), safety margins u ∈ [0, 1]",
          inputs=(("plant_state", "nx"), ("support_forces", "n_c")),
          outputs=(("objectives", "n_s"), ("objective_gradients", "n_s·n"),
@@ -151,7 +152,7 @@ MOBILE_ROLES = {role.name: role for role in (
 DLS_GPM_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("controller", "wheel and arm torques (N m)",
-         inputs=(("plant_state", "nx"), *_PATH, ("objective_gradient", "n")),
+         inputs=(("plant_state", "nx"), *_REFERENCES, ("objective_gradient", "n")),
          outputs=(("actuation", "n"),),
          optional_outputs=(("qdot_dls", "n"), ("damping_factor", "1"))),
 )}

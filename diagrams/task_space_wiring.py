@@ -158,8 +158,8 @@ def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, 
 def AddDlsGpmController(builder, config, model, measured, trajectory, objectives,
                         objective_names, h, *, roles, controller=None):
     """Adds the DLS-GPM controller (DlsGpm `config`'s on `model`, or the
-    given one) and connects it: plant state, x_d, ẋ_d, ẍ_d (m, m/s, m/s²)
-    and the gradient ∂w/∂q (n) of the objective config.objective.
+    given one) and connects it: plant state, the trajectory's references
+    [x_d; ẋ_d; ẍ_d] (m, m/s, m/s²) and the gradient ∂w/∂q (n) of the objective config.objective.
 
     Args:
         objective_names: the names of the objectives' rows (the gradient's
@@ -184,6 +184,5 @@ def AddDlsGpmController(builder, config, model, measured, trajectory, objectives
     builder.Connect(objectives.GetOutputPort(gradient),
                     controller.GetInputPort("objective_gradient"))
     builder.Connect(measured, controller.GetInputPort("plant_state"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(trajectory.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(trajectory.GetOutputPort("references"), controller.GetInputPort("references"))
     return TaskSpaceChain(controller, present_outputs(roles["controller"], controller), [])

@@ -64,7 +64,9 @@ x is the tip position (2), S̄ = I and the objective is e.g. manipulability.
 
 One control step sets the model's state once (`MobileManipulatorModel`):
 x, J, J̇q̇, M and τ_g share the plant's position kinematics, and V̄ q̇_dls
-costs two more bias evaluations at shifted velocities.
+costs two more bias evaluations at shifted velocities. Its kernels
+(`dls_gpm_step`, `dls_gpm_torque_into`) write straight into the discrete
+state's two vectors.
 """
 
 import math
@@ -73,14 +75,14 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
+from systems.cached_outputs import DeclareVectorOutputParts
 from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.small_linalg import damped_right_pinv, smallest_singular_value
 
 # The methods and sizes of a robot model the controller reads.
-MODEL_INTERFACE = ("set_state", "calc_end_effector_position", "calc_reduced_jacobian",
-                   "calc_reduced_jacobian_bias", "calc_mass_matrix",
-                   "calc_gravity_generalized_forces", "calc_reduced_velocity_product", "S_bar",
-                   "num_positions", "num_velocities", "num_reduced", "task_dim",
+MODEL_INTERFACE = ("set_plant_state", "calc_task_kinematics", "calc_mass_matrix",
+                   "calc_gravity_generalized_forces", "calc_reduced_velocity_product", "qdot",
+                   "S_bar", "num_positions", "num_velocities", "num_reduced", "task_dim",
                    "reduced_speed_indices")
 
 # The paper's gains (Sec. IV).
@@ -185,6 +187,23 @@ def dls_gpm_torque_into(M, S_bar, gravity, qddot_c, V_bar_w, tau):
         tau[a] = t
 
 
+@njit(cache=True)
+def dls_gpm_step(J, Jdot_qdot, x, references, qdot, grad, gains, J_pinv, qddot_c, values):
+    """dls_gpm_resolve at the model's x, J, J̇q̇ and q̇, the inputs
+    references = [x_d; ẋ_d; ẍ_d] (3m) and grad, gains = [α, δ, λ_max, K_D (m),
+    K_P (m), K_N (n)]; writes J^# and the bracket q̈_c into J_pinv, qddot_c and
+    the step's values [q̇_dls (n); λ²; σ_min; e_x (m); ė_x (m);
+    (I − J^#J)(q̇ − q̇_dls) (n)] into `values`, e_x = x − x_d."""
+    m, n = J.shape
+    e = values[n + 2:n + 2 + m]
+    for a in range(m):
+        e[a] = x[a] - references[a]
+    dls_gpm_resolve(J, Jdot_qdot, e, references[m:2 * m], references[2 * m:], qdot, grad,
+                    gains[0], gains[3:3 + m], gains[3 + m:3 + 2 * m], gains[3 + 2 * m:],
+                    gains[1], gains[2], J_pinv, values[:n], qddot_c,
+                    values[n + 2 + m:n + 2 + 2 * m], values[n + 2 + 2 * m:], values[n:n + 2])
+
+
 def dls_pseudo_inverse(J, damping_sq):
     """J^# = Jᵀ (J Jᵀ + λ² I)⁻¹ (n × m) for J (m × n), λ² = damping_sq."""
     J = np.ascontiguousarray(J, dtype=float)
@@ -264,12 +283,11 @@ class DlsGpmController(LeafSystem):
         name: DlsGpmController
         input_ports:
         - plant_state
-        - x_d
-        - xdot_d
-        - xddot_d
+        - references
         - objective_gradient
         output_ports:
         - actuation
+        - step_values
         - qdot_dls
         - damping_factor
         - sigma_min
@@ -278,13 +296,13 @@ class DlsGpmController(LeafSystem):
         - null_space_velocity_error
 
     ``plant_state`` is the plant's [ζ; ζ̇] (16; q̇ = ζ̇[3:8]; the planar arm's
-    [q; q̇], 2n). ``x_d``,
-    ``xdot_d``, ``xddot_d`` (3 each, m, m/s, m/s²), e.g. from
-    EndEffectorTrajectory. ``objective_gradient`` ∂w/∂q (5) of the objective
+    [q; q̇], 2n). ``references`` = [x_d; ẋ_d; ẍ_d] (3 each, m, m/s, m/s²), e.g.
+    EndEffectorTrajectory's. ``objective_gradient`` ∂w/∂q (5) of the objective
     the GPM climbs at the same state, e.g. SecondaryObjectives'
     ``tip_over_gradient``. Outputs, all held from the last sample (the
     discrete state): ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3] (N m, not
-    clamped); ``qdot_dls`` q̇_dls (5); ``damping_factor`` λ² (1);
+    clamped); ``step_values`` the others below, stacked in their order (18),
+    and as parts: ``qdot_dls`` q̇_dls (5); ``damping_factor`` λ² (1);
     ``sigma_min`` σ_min(J) (1); ``task_error`` e_x = x − x_d (3, m);
     ``task_velocity_error`` ė_x = J q̇ − ẋ_d (3, m/s);
     ``null_space_velocity_error`` (I − J^#J)(q̇ − q̇_dls) (5), the
@@ -302,6 +320,7 @@ class DlsGpmController(LeafSystem):
             raise ValueError(f"DlsGpmController: argument 'model' ({type(model).__name__}) "
                              f"has no {', '.join(missing)} (a robot model's interface)")
         m, n = int(model.task_dim), int(model.num_reduced)
+        self._num_reduced = n
         self.alpha = _scalar("alpha", alpha, positive=False)
         self.K_D = _gain("K_D", K_D, m, positive=True)
         self.K_P = _gain("K_P", K_P, m, positive=True)
@@ -310,58 +329,43 @@ class DlsGpmController(LeafSystem):
         self.K_N = _gain("K_N", K_N, n, positive=False)
         self.control_period = _scalar("control_period", control_period, positive=True)
         self._model = model
-        self._nq = int(model.num_positions)
-        nx = self._nq + int(model.num_velocities)
-        self._speeds = self._nq + np.asarray(model.reduced_speed_indices, dtype=np.int64)
+        nx = int(model.num_positions) + int(model.num_velocities)
+        self._gains = np.concatenate([[self.alpha, self.delta, self.lambda_max], self.K_D,
+                                      self.K_P, self.K_N])
 
         self._state_port = self.DeclareVectorInputPort("plant_state", nx)
-        self._xd_port = self.DeclareVectorInputPort("x_d", m)
-        self._xdd_port = self.DeclareVectorInputPort("xdot_d", m)
-        self._xddd_port = self.DeclareVectorInputPort("xddot_d", m)
+        self._references_port = self.DeclareVectorInputPort("references", 3 * m)
         self._gradient_port = self.DeclareVectorInputPort("objective_gradient", n)
 
-        self._outputs = {}
-        for name, size in (("actuation", n), ("qdot_dls", n), ("damping_factor", 1),
-                           ("sigma_min", 1), ("task_error", m), ("task_velocity_error", m),
-                           ("null_space_velocity_error", n)):
-            self._outputs[name] = self.DeclareDiscreteState(size)
-            self.DeclareStateOutputPort(name, self._outputs[name])
+        # Two discrete state groups: τ, and the step's other values (dls_gpm_step).
+        self._tau = self.DeclareDiscreteState(n)
+        self.DeclareStateOutputPort("actuation", self._tau)
+        self._values = self.DeclareDiscreteState(2 * n + 2 + 2 * m)
+        values = self.DeclareStateOutputPort("step_values", self._values)
+        DeclareVectorOutputParts(self, values, [
+            ("qdot_dls", 0, n), ("damping_factor", n, n + 1), ("sigma_min", n + 1, n + 2),
+            ("task_error", n + 2, n + 2 + m), ("task_velocity_error", n + 2 + m, n + 2 + 2 * m),
+            ("null_space_velocity_error", n + 2 + 2 * m, 2 * n + 2 + 2 * m)])
         # Scratch for the kernels (overwritten at every step; the step's values
         # live in the discrete state).
-        self._e = np.zeros(m)
         self._J_pinv = np.zeros((n, m))
-        self._qdot_dls = np.zeros(n)
         self._qddot_c = np.zeros(n)
-        self._edot = np.zeros(m)
-        self._null_error = np.zeros(n)
-        self._info = np.zeros(2)
-        self._tau = np.zeros(n)
         # The initialization event fills the outputs at t = 0 (τ(0) is not zero
         # before the first sample); then samples at t = 0, h, 2h, ….
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         self.DeclarePeriodicDiscreteUpdateEvent(self.control_period, 0.0, self._update)
 
     def _update(self, context, discrete_state):
-        """One step of the law at the inputs' values (module docstring)."""
-        state = self._state_port.Eval(context)
-        qdot = state[self._speeds]
+        """One step of the law at the inputs' values (module docstring), written
+        into the discrete state's vectors."""
         model = self._model
-        model.set_state(state[:self._nq], qdot)
-        J = model.calc_reduced_jacobian()
-        np.subtract(model.calc_end_effector_position(), self._xd_port.Eval(context), out=self._e)
-        dls_gpm_resolve(J, model.calc_reduced_jacobian_bias(), self._e,
-                        self._xdd_port.Eval(context), self._xddd_port.Eval(context), qdot,
-                        self._gradient_port.Eval(context), self.alpha, self.K_D, self.K_P,
-                        self.K_N, self.delta, self.lambda_max, self._J_pinv, self._qdot_dls,
-                        self._qddot_c, self._edot, self._null_error, self._info)
+        model.set_plant_state(self._state_port.Eval(context))
+        x, J, Jdot_qdot = model.calc_task_kinematics()
+        values = discrete_state.get_mutable_value(self._values)
+        dls_gpm_step(J, Jdot_qdot, x, self._references_port.Eval(context), model.qdot,
+                     self._gradient_port.Eval(context), self._gains, self._J_pinv,
+                     self._qddot_c, values)
         M, gravity = model.calc_mass_matrix(), model.calc_gravity_generalized_forces()
-        V_bar_w = model.calc_reduced_velocity_product(self._qdot_dls)
-        dls_gpm_torque_into(M, model.S_bar, gravity, self._qddot_c, V_bar_w, self._tau)
-        o = self._outputs
-        discrete_state.set_value(o["actuation"], self._tau)
-        discrete_state.set_value(o["qdot_dls"], self._qdot_dls)
-        discrete_state.set_value(o["damping_factor"], self._info[:1])
-        discrete_state.set_value(o["sigma_min"], self._info[1:])
-        discrete_state.set_value(o["task_error"], self._e)
-        discrete_state.set_value(o["task_velocity_error"], self._edot)
-        discrete_state.set_value(o["null_space_velocity_error"], self._null_error)
+        V_bar_w = model.calc_reduced_velocity_product(values[:self._num_reduced])
+        dls_gpm_torque_into(M, model.S_bar, gravity, self._qddot_c, V_bar_w,
+                            discrete_state.get_mutable_value(self._tau))

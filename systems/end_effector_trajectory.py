@@ -16,7 +16,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
+from systems.cached_outputs import DeclareVectorOutputParts
 
 
 @dc.dataclass
@@ -67,9 +67,12 @@ class EndEffectorTrajectory(LeafSystem):
 
         name: EndEffectorTrajectory
         output_ports:
+        - references
         - x_d
         - xdot_d
         - xddot_d
+
+    ``references`` = [p_d; ṗ_d; p̈_d] (9), and its parts x_d, xdot_d, xddot_d (3 each).
     """
 
     def __init__(self, p0=PAPER_START, speed=_SPEC_PATH.speed,
@@ -81,8 +84,10 @@ class EndEffectorTrajectory(LeafSystem):
             raise ValueError(f"end-effector trajectory: p0 needs 3 entries, got {len(p0)}")
         self._args = (p0, float(speed), float(amplitude_y), float(rate_y), float(amplitude_z),
                       float(rate_z))
-        DeclareCachedOutputs(self, "path", self._calc_path, {self.time_ticket()},
-                             [("x_d", 3, 0), ("xdot_d", 3, 1), ("xddot_d", 3, 2)])
+        references = self.DeclareVectorOutputPort("references", 9, self._calc_references,
+                                                  {self.time_ticket()})
+        DeclareVectorOutputParts(self, references,
+                                 [("x_d", 0, 3), ("xdot_d", 3, 6), ("xddot_d", 6, 9)])
 
-    def _calc_path(self, context, abstract_value):
-        abstract_value.set_value(end_effector_path(context.get_time(), *self._args))
+    def _calc_references(self, context, output):
+        output.set_value(end_effector_path(context.get_time(), *self._args).ravel())

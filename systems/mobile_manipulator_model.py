@@ -10,6 +10,7 @@ the reduction in systems.nonholonomic_kinematics):
 """
 
 import numpy as np
+from numba import njit
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from systems.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
@@ -21,6 +22,49 @@ from systems.nonholonomic_kinematics import (fill_reduced_velocity_matrix, reduc
                                              reduced_velocity_matrix_rate_times,
                                              reduced_velocity_product_into)
 from systems.rigid_body_tree import joint_damping
+
+
+# -- compiled steps of the state-set hot path -------------------------------------------
+
+@njit(cache=True)
+def load_plant_state(state, r, b, x, qdot, S_bar):
+    """From the plant state [ζ; ζ̇] (16): q̇ = ζ̇[3:8] (5), S̄(ζ) (8, 5) and
+    x = [ζ; S̄ q̇] (16), in place."""
+    for i in range(NUM_POSITIONS):
+        x[i] = state[i]
+    for i in range(NUM_REDUCED):
+        qdot[i] = state[2 * NUM_POSITIONS - NUM_REDUCED + i]
+    fill_reduced_velocity_matrix(state[PHI], r, b, S_bar)
+    x[NUM_POSITIONS:] = np.dot(S_bar, qdot)
+
+
+@njit(cache=True)
+def task_kinematics_into(J_zeta, bias_acceleration, S_bar, phi, qdot, r, b, Sdot_qdot, J,
+                         Jdot_qdot):
+    """J = J_ζ S̄ (3, 5) and J̇ q̇ = J̇_ζ ζ̇ + J_ζ Ṡ̄ q̇ (3), in place, from the
+    plant's J_ζ (3, 8) and bias acceleration J̇_ζ ζ̇ (3, 1)."""
+    J[:, :] = np.dot(J_zeta, S_bar)
+    reduced_velocity_matrix_rate_times(phi, qdot, qdot, r, b, Sdot_qdot)
+    term = np.dot(J_zeta, Sdot_qdot)
+    for a in range(3):
+        Jdot_qdot[a] = bias_acceleration[a, 0] + term[a]
+
+
+@njit(cache=True)
+def polarisation_velocities(S_bar, w, v, u, v_plus, v_minus):
+    """u = S̄ w, v ± u (8 each), in place: where the bias is evaluated for V̄ w."""
+    u[:] = np.dot(S_bar, w)
+    for i in range(v.shape[0]):
+        v_plus[i] = v[i] + u[i]
+        v_minus[i] = v[i] - u[i]
+
+
+@njit(cache=True)
+def reduced_velocity_product_at(phi, qdot, w, r, b, M, S_bar, b_plus, b_minus, damping, u,
+                                Sdot_w, out):
+    """out = V̄(ζ, q̇) w (reduced_velocity_product_into with Ṡ̄(ζ, q̇) w)."""
+    reduced_velocity_matrix_rate_times(phi, qdot, w, r, b, Sdot_w)
+    reduced_velocity_product_into(M, S_bar, Sdot_w, b_plus, b_minus, damping, u, out)
 
 
 class MobileManipulatorModel(ModelQueries):
@@ -80,9 +124,14 @@ class MobileManipulatorModel(ModelQueries):
         self._velocities_set = True  # False while the context holds v ± S̄w
         self._J_zeta = None  # J_ζ and M at the state, once computed
         self._M = None
-        # Scratch.
+        # Scratch (the calc_* methods' buffers).
         self._Sdot_w = np.empty(NUM_POSITIONS)
         self._V_bar_w = np.empty(NUM_REDUCED)
+        self._J = np.empty((3, NUM_REDUCED))
+        self._Jdot_qdot = np.empty(3)
+        self._u = np.empty(NUM_POSITIONS)
+        self._v_plus = np.empty(NUM_POSITIONS)
+        self._v_minus = np.empty(NUM_POSITIONS)
 
     # -- state --------------------------------------------------------------------------
 
@@ -99,6 +148,16 @@ class MobileManipulatorModel(ModelQueries):
             self._qdot[:] = qdot
             self._v[:] = self._S_bar @ self._qdot
         self.plant.SetPositionsAndVelocities(self.context, x)
+        self._velocities_set = True
+        self._J_zeta = None
+        self._M = None
+
+    def set_plant_state(self, state):
+        """Sets ζ and ζ̇ = S̄(ζ) q̇ from the plant state [ζ; ζ̇] (16), q̇ = ζ̇[3:8]
+        (the projection of ζ̇ on the reduced speeds, as set_state(ζ, ζ̇[3:8]))."""
+        load_plant_state(state, self._r, self._b, self._x, self._qdot, self._S_bar)
+        self._phi = float(self._x[PHI])
+        self.plant.SetPositionsAndVelocities(self.context, self._x)
         self._velocities_set = True
         self._J_zeta = None
         self._M = None
@@ -139,6 +198,17 @@ class MobileManipulatorModel(ModelQueries):
             self.context, JacobianWrtVariable.kV, self._E, self._zero3, self._W, self._W)[:, 0]
             + J_zeta @ self._Sdot_w)
 
+    def calc_task_kinematics(self):
+        """(x (3), J (3×5), J̇ q̇ (3)) at the state, one pass (the model's
+        buffers: read, do not keep)."""
+        self._restore_velocities()
+        J_zeta = self._translational_jacobian()
+        bias = self.plant.CalcBiasTranslationalAcceleration(
+            self.context, JacobianWrtVariable.kV, self._E, self._zero3, self._W, self._W)
+        task_kinematics_into(J_zeta, bias, self._S_bar, self._phi, self._qdot, self._r, self._b,
+                             self._Sdot_w, self._J, self._Jdot_qdot)
+        return self.calc_end_effector_position(), self._J, self._Jdot_qdot
+
     def calc_reduced_dynamics(self):
         """(M̄ (5×5), V̄ q̇ (5), Ḡ (5)): M̄ q̈ + V̄ q̇ + Ḡ = τ."""
         self._restore_velocities()
@@ -161,16 +231,15 @@ class MobileManipulatorModel(ModelQueries):
         (systems.nonholonomic_kinematics)."""
         plant, ctx = self.plant, self.context
         M = self.calc_mass_matrix()
-        u = self._S_bar @ w
+        polarisation_velocities(self._S_bar, w, self._v, self._u, self._v_plus, self._v_minus)
         self._velocities_set = False
-        plant.SetVelocities(ctx, self._v + u)
+        plant.SetVelocities(ctx, self._v_plus)
         b_plus = plant.CalcBiasTerm(ctx)
-        plant.SetVelocities(ctx, self._v - u)
+        plant.SetVelocities(ctx, self._v_minus)
         b_minus = plant.CalcBiasTerm(ctx)
-        reduced_velocity_matrix_rate_times(self._phi, self._qdot, w, self._r, self._b,
-                                           self._Sdot_w)
-        reduced_velocity_product_into(M, self._S_bar, self._Sdot_w, b_plus, b_minus,
-                                      self._damping, u, self._V_bar_w)
+        reduced_velocity_product_at(self._phi, self._qdot, w, self._r, self._b, M, self._S_bar,
+                                    b_plus, b_minus, self._damping, self._u, self._Sdot_w,
+                                    self._V_bar_w)
         return self._V_bar_w
 
     def calc_centre_of_mass_in_platform(self):

@@ -3,10 +3,12 @@ controllers (systems.mobile_manipulator_model.MobileManipulatorModel,
 systems.planar_arm_model.PlanarArmModel): set the state, then evaluate.
 
 A model provides plant, context (its own), set_state(ζ, q̇=None), which
-sets the context and clears the cached mass matrix _M, and the calc_*
-methods at the state set (which may return its scratch buffers); the
-queries at a given state here return arrays that stay valid after the next
-call.
+sets the context and the reduced speeds _qdot and clears the cached mass
+matrix _M, and the calc_* methods at the state set (which may return its
+scratch buffers); the queries at a given state here return arrays that stay
+valid after the next call. `set_plant_state` and `calc_task_kinematics`
+here are the plain compositions a model may replace by faster ones giving
+the same numbers.
 """
 
 import numpy as np
@@ -14,6 +16,22 @@ import numpy as np
 
 class ModelQueries:
     """Mixin: the robot evaluated at a given ζ (positions) and q̇ (reduced speeds)."""
+
+    def set_plant_state(self, state):
+        """Sets the state from the plant state [ζ; ζ̇] (nq + nv): ζ and
+        q̇ = ζ̇[reduced_speed_indices]."""
+        nq = self.num_positions
+        self.set_state(state[:nq], state[nq + self.reduced_speed_indices])
+
+    @property
+    def qdot(self):
+        """q̇ (n) at the state set (the model's buffer: read, do not keep)."""
+        return self._qdot
+
+    def calc_task_kinematics(self):
+        """(x, J, J̇ q̇) at the state set (the calc_* methods' values)."""
+        return (self.calc_end_effector_position(), self.calc_reduced_jacobian(),
+                self.calc_reduced_jacobian_bias())
 
     def calc_mass_matrix(self):
         """M(ζ) (nq×nq) of the plant at the state set, computed once per

@@ -4,13 +4,33 @@
 
 with x and J from the robot's kinematics (ζ → (x, J): the closed form, tested
 against the plant, costs about 1 µs; a MobileManipulatorModel's plant context
-about 10). The metrics read the position error at every control step.
+about 10). The metrics read the position error at every control step; each
+output is computed on its own when read (no cache entry shared by the three),
+so that read costs one callback.
 """
 
 import numpy as np
+from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
+
+@njit(cache=True)
+def task_space_error_part_into(part, x, J, state, speeds, references, out):
+    """One output of TaskSpaceError into out (m): part 0 e_x = x − x_d, 1
+    ė_x = J q̇ − ẋ_d with q̇ = state[speeds], 2 x; references = [x_d; ẋ_d; …]."""
+    m = x.shape[0]
+    if part == 0:
+        for a in range(m):
+            out[a] = x[a] - references[a]
+    elif part == 1:
+        qdot = np.empty(speeds.shape[0])
+        for j in range(speeds.shape[0]):
+            qdot[j] = state[speeds[j]]
+        xdot = np.dot(J, qdot)
+        for a in range(m):
+            out[a] = xdot[a] - references[m + a]
+    else:
+        out[:] = x
 
 
 class TaskSpaceError(LeafSystem):
@@ -27,14 +47,14 @@ class TaskSpaceError(LeafSystem):
         name: TaskSpaceError
         input_ports:
         - plant_state
-        - x_d
-        - xdot_d
+        - references
         output_ports:
         - position_error
         - velocity_error
         - end_effector_position
 
-    ``plant_state`` is [ζ; ζ̇]; errors are x − x_d (m) and ẋ − ẋ_d (m/s).
+    ``plant_state`` is [ζ; ζ̇]; ``references`` [x_d; ẋ_d; ẍ_d] (3m; ẍ_d is not
+    read); errors are x − x_d (m) and ẋ − ẋ_d (m/s).
     """
 
     def __init__(self, kinematics, num_positions, num_velocities, reduced_speed_indices,
@@ -42,19 +62,21 @@ class TaskSpaceError(LeafSystem):
         super().__init__()
         self._kinematics = kinematics
         self._nq = int(num_positions)
-        self._speeds = self._nq + np.asarray(reduced_speed_indices, dtype=int)
+        self._speeds = self._nq + np.asarray(reduced_speed_indices, dtype=np.int64)
         self._state_port = self.DeclareVectorInputPort("plant_state",
                                                        self._nq + int(num_velocities))
         m = int(task_dim)
-        self._xd_port = self.DeclareVectorInputPort("x_d", m)
-        self._xdd_port = self.DeclareVectorInputPort("xdot_d", m)
-        DeclareCachedOutputs(self, "errors", self._calc, {self.all_input_ports_ticket()},
-                             [("position_error", m, 0), ("velocity_error", m, 1),
-                              ("end_effector_position", m, 2)])
+        self._references_port = self.DeclareVectorInputPort("references", 3 * m)
+        for part, name in enumerate(("position_error", "velocity_error",
+                                     "end_effector_position")):
+            self.DeclareVectorOutputPort(name, m, self._part_calc(part),
+                                         {self.all_input_ports_ticket()})
 
-    def _calc(self, context, abstract_value):
-        state = self._state_port.Eval(context)
-        x, J = self._kinematics(state[:self._nq])
-        xdot = J @ state[self._speeds]
-        abstract_value.set_value((x - self._xd_port.Eval(context),
-                                  xdot - self._xdd_port.Eval(context), x))
+    def _part_calc(self, part):
+        def calc(context, output):
+            state = self._state_port.Eval(context)
+            x, J = self._kinematics(state[:self._nq])
+            task_space_error_part_into(part, x, J, state, self._speeds,
+                                       self._references_port.Eval(context),
+                                       output.get_mutable_value())
+        return calc

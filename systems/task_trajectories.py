@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
+from systems.cached_outputs import DeclareVectorOutputParts
 
 
 class TaskReferences:
@@ -71,17 +71,22 @@ class TaskTrajectories(LeafSystem):
 
         name: TaskTrajectories
         output_ports:
+        - references
         - x_d
         - xdot_d
         - xddot_d
+
+    ``references`` = [x_d; ẋ_d; ẍ_d] (3 m), and its parts x_d, xdot_d, xddot_d (m each).
     """
 
     def __init__(self, references):
         super().__init__()
         self._references = references
         m = references.size
-        DeclareCachedOutputs(self, "references", self._calc_references, {self.time_ticket()},
-                             [("x_d", m, 0), ("xdot_d", m, 1), ("xddot_d", m, 2)])
+        references = self.DeclareVectorOutputPort("references", 3 * m, self._calc_references,
+                                                  {self.time_ticket()})
+        DeclareVectorOutputParts(self, references,
+                                 [("x_d", 0, m), ("xdot_d", m, 2 * m), ("xddot_d", 2 * m, 3 * m)])
 
-    def _calc_references(self, context, abstract_value):
-        abstract_value.set_value(self._references(context.get_time()))
+    def _calc_references(self, context, output):
+        output.set_value(self._references(context.get_time()).ravel())

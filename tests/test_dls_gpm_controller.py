@@ -22,7 +22,8 @@ from diagrams.run import KINDS
 from diagrams.scenario_io import ScenarioError, load_scenario
 from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
 from systems.dls_gpm_controller import (DlsGpmController, damping_factor, damping_schedule,
-                                        dls_gpm_velocity, dls_pseudo_inverse)
+                                        dls_gpm_resolve, dls_gpm_step, dls_gpm_velocity,
+                                        dls_pseudo_inverse)
 from systems.end_effector_trajectory import PAPER_START, EndEffectorTrajectory, end_effector_path
 from systems.mobile_manipulator import REFERENCE_ROBOT
 from systems.mobile_manipulator_model import MobileManipulatorModel
@@ -93,6 +94,33 @@ def test_damping_schedule_against_svd_and_continuous_at_delta():
     # Monotone and Lipschitz with slope ≤ 2 λ_max²/δ: no jump anywhere, δ included.
     assert np.all(np.diff(values) <= 0.0)
     assert np.abs(np.diff(values)).max() <= 2 * lam_max ** 2 / delta * (sigmas[1] - sigmas[0])
+
+
+def test_the_step_kernel_is_the_resolve_kernel_on_packed_arguments():
+    """dls_gpm_step (references and gains packed, outputs into one vector) gives
+    dls_gpm_resolve's numbers to the bit, e_x = x − x_d included."""
+    rng = np.random.default_rng(5)
+    K_D, K_P, K_N = rng.uniform(1, 20, 3), rng.uniform(1, 40, 3), rng.uniform(0, 10, 5)
+    alpha, delta, lam_max = 0.1, 0.05, 0.07
+    gains = np.concatenate([[alpha, delta, lam_max], K_D, K_P, K_N])
+    for sigmas in ([1.0, 0.4, 0.2], [1.0, 0.4, 0.01]):
+        J = random_jacobian(rng, sigmas)
+        Jdq, x, qdot, grad = rng.normal(size=3), rng.normal(size=3), rng.normal(size=5), \
+            50 * rng.normal(size=5)
+        references = rng.normal(size=9)
+        J_pinv, qddot_c, values = np.empty((5, 3)), np.empty(5), np.full(18, np.nan)
+        dls_gpm_step(J, Jdq, x, references, qdot, grad, gains, J_pinv, qddot_c, values)
+        e = x - references[:3]
+        out = [np.empty((5, 3)), np.empty(5), np.empty(5), np.empty(3), np.empty(5),
+               np.empty(2)]
+        dls_gpm_resolve(J, Jdq, e, references[3:6], references[6:], qdot, grad, alpha, K_D,
+                        K_P, K_N, delta, lam_max, *out)
+        J_pinv_ref, qdot_dls, qddot_ref, edot, null_error, info = out
+        np.testing.assert_array_equal(J_pinv, J_pinv_ref)
+        np.testing.assert_array_equal(qddot_c, qddot_ref)
+        np.testing.assert_array_equal(values, np.concatenate([qdot_dls, info, e, edot,
+                                                              null_error]))
+    assert info[0] > 0.0  # the second Jacobian was damped
 
 
 def test_qdot_dls_range_and_null_space_parts():
@@ -252,8 +280,9 @@ def printed_law(model, state, x_d, xdot_d, xddot_d, alpha, delta, lambda_max, K_
 def control_step(controller, context, state, x_d, xdot_d, xddot_d, gradient):
     """The discrete state one periodic update gives at these inputs (Drake's
     EvalUniquePeriodicDiscreteUpdate), as the output ports then read it."""
-    for name, value in (("plant_state", state), ("x_d", x_d), ("xdot_d", xdot_d),
-                        ("xddot_d", xddot_d), ("objective_gradient", gradient)):
+    for name, value in (("plant_state", state),
+                        ("references", np.concatenate([x_d, xdot_d, xddot_d])),
+                        ("objective_gradient", gradient)):
         controller.GetInputPort(name).FixValue(context, value)
     context.SetDiscreteState(controller.EvalUniquePeriodicDiscreteUpdate(context))
     return {controller.get_output_port(i).get_name(): controller.get_output_port(i).Eval(context)
@@ -290,11 +319,11 @@ def test_ports_and_refusals():
     controller = DlsGpmController(MobileManipulatorModel())
     sizes = {controller.get_input_port(i).get_name(): controller.get_input_port(i).size()
              for i in range(controller.num_input_ports())}
-    assert sizes == {"plant_state": 16, "x_d": 3, "xdot_d": 3, "xddot_d": 3,
-                     "objective_gradient": 5}
+    assert sizes == {"plant_state": 16, "references": 9, "objective_gradient": 5}
     outputs = {controller.get_output_port(i).get_name(): controller.get_output_port(i).size()
                for i in range(controller.num_output_ports())}
-    assert outputs == {"actuation": 5, "qdot_dls": 5, "damping_factor": 1, "sigma_min": 1,
+    assert outputs == {"actuation": 5, "step_values": 18, "qdot_dls": 5, "damping_factor": 1,
+                       "sigma_min": 1,
                        "task_error": 3, "task_velocity_error": 3,
                        "null_space_velocity_error": 5}
     model = MobileManipulatorModel()
@@ -352,8 +381,7 @@ def build_closed_loop(trajectory, control_period=0.001, support=False, log_perio
     state = plant.get_state_output_port()
     actuation = controller.GetOutputPort("actuation")
     builder.Connect(state, controller.GetInputPort("plant_state"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(source.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(source.GetOutputPort("references"), controller.GetInputPort("references"))
     ConnectActuation(builder, actuation, plant, wheels)
     model = MobileManipulatorModel()
     objectives = builder.AddSystem(SecondaryObjectives(build_objectives(

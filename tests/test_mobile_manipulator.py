@@ -322,6 +322,55 @@ def test_robot_data_must_agree_with_the_urdf():
         dataclasses.replace(REFERENCE_ROBOT, half_track=0.3).check_against_plant(plant)
 
 
+def test_the_models_one_pass_methods_give_the_plain_compositions_to_the_bit(model):
+    """set_plant_state, calc_task_kinematics and calc_reduced_velocity_product
+    (compiled steps, their matrix products numba's np.dot, i.e. BLAS as
+    numpy's @) give what the plant's terms composed with numpy give: the same
+    floating-point numbers (the DLS runs' bit-identity rests on this)."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+    from systems.mobile_manipulator import END_EFFECTOR_FRAME
+    from systems.nonholonomic_kinematics import (reduced_velocity_matrix_rate_times,
+                                                 reduced_velocity_product_into)
+    from systems.rigid_body_tree import joint_damping
+    plant = model.plant
+    context = plant.CreateDefaultContext()
+    E, W, zero = plant.GetFrameByName(END_EFFECTOR_FRAME), plant.world_frame(), np.zeros(3)
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        zeta = random_zeta(rng)
+        state = np.concatenate([zeta, rng.normal(size=8) * [1, 1, 1, 3, 3, 0.5, 0.5, 0.5]])
+        w = rng.normal(size=5) * 20
+        model.set_plant_state(state)
+        x, J, Jdot_qdot = (a.copy() for a in model.calc_task_kinematics())
+        V_bar_w = model.calc_reduced_velocity_product(w).copy()
+        # The same terms, composed with numpy on another context.
+        S, qdot = reduced_velocity_matrix(zeta), state[11:].copy()
+        v = S @ qdot
+        plant.SetPositionsAndVelocities(context, np.concatenate([zeta, v]))
+        J_zeta = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, E,
+                                                         zero, W, W)
+        Sdot = np.empty(8)
+        reduced_velocity_matrix_rate_times(zeta[2], qdot, qdot, R, B, Sdot)
+        bias = plant.CalcBiasTranslationalAcceleration(context, JacobianWrtVariable.kV, E,
+                                                       zero, W, W)[:, 0] + J_zeta @ Sdot
+        np.testing.assert_array_equal(x, E.CalcPoseInWorld(context).translation())
+        np.testing.assert_array_equal(J, J_zeta @ S)
+        np.testing.assert_array_equal(Jdot_qdot, bias)
+        M, u = plant.CalcMassMatrix(context), S @ w
+        plant.SetVelocities(context, v + u)
+        b_plus = plant.CalcBiasTerm(context)
+        plant.SetVelocities(context, v - u)
+        b_minus = plant.CalcBiasTerm(context)
+        reduced_velocity_matrix_rate_times(zeta[2], qdot, w, R, B, Sdot)
+        expected = np.empty(5)
+        reduced_velocity_product_into(M, S, Sdot, b_plus, b_minus, joint_damping(plant), u,
+                                      expected)
+        np.testing.assert_array_equal(V_bar_w, expected)
+        # set_plant_state is set_state(ζ, ζ̇[3:8]).
+        model.set_state(zeta, qdot)
+        np.testing.assert_array_equal(model.calc_task_kinematics()[2], Jdot_qdot)
+
+
 def test_closed_form_kinematics_matches_the_plant():
     from systems.closed_form_kinematics import ClosedFormKinematics
     model, closed_form = MobileManipulatorModel(), ClosedFormKinematics()

@@ -155,7 +155,7 @@ def test_bad_fields_are_named(change, field):
 def test_the_dls_controller_sizes_its_ports_from_the_model_and_refuses_a_non_model(model):
     controller = DlsGpmController(PlanarArmModel(PAPER_ARM), K_D=[10, 10], K_P=[25, 25])
     assert controller.GetInputPort("plant_state").size() == 8
-    assert controller.GetInputPort("x_d").size() == 2
+    assert controller.GetInputPort("references").size() == 6
     assert controller.GetOutputPort("actuation").size() == 4
     with pytest.raises(ValueError, match="argument 'model'.*has no") as info:
         DlsGpmController(object())
@@ -188,9 +188,9 @@ def test_the_role_sizes_are_those_of_the_shipped_systems(name, roles, names):
      "controller: output port 'actuation' has size 5, expected 4"),
     ("planar_egpm_fuzzy_nn", Ports({**RANNC_INPUTS, "J_E": 25}, {"actuation": 4}),
      "controller: input port 'J_E' has size 25, expected 16"),
-    ("planar_dls_gpm", Ports({"plant_state": 8, "x_d": 3, "xdot_d": 2, "xddot_d": 2,
-                              "objective_gradient": 4}, {"actuation": 4}),
-     "controller: input port 'x_d' has size 3, expected 2"),
+    ("planar_dls_gpm", Ports({"plant_state": 8, "references": 9, "objective_gradient": 4},
+                             {"actuation": 4}),
+     "controller: input port 'references' has size 9, expected 6"),
 ])
 def test_a_mis_sized_controller_is_refused_in_one_line(name, controller, message):
     _, scenario = load_scenario(name, SCHEMAS)

@@ -1,0 +1,36 @@
+"""TaskSpaceError: its outputs against numpy at random states, on both robots."""
+
+import numpy as np
+import pytest
+
+from systems.closed_form_kinematics import ClosedFormKinematics
+from systems.planar_arm import PAPER_ARM
+from systems.planar_arm_model import PlanarArmModel
+from systems.task_space_error import TaskSpaceError
+
+
+@pytest.mark.parametrize("robot", ["mobile", "planar"])
+def test_outputs_are_the_errors_and_the_position(robot):
+    """e_x = x − x_d, ė_x = J q̇ − ẋ_d (numpy's @, to the bit) and x, each port on its
+    own; the references' ẍ_d rows are not read."""
+    if robot == "mobile":
+        kinematics, nq, speeds, m = ClosedFormKinematics(), 8, np.arange(3, 8), 3
+    else:
+        kinematics, nq, speeds, m = PlanarArmModel(PAPER_ARM).kinematics, 4, np.arange(4), 2
+    system = TaskSpaceError(kinematics, nq, nq, speeds, task_dim=m)
+    context = system.CreateDefaultContext()
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        state, references = rng.normal(size=2 * nq), rng.normal(size=3 * m)
+        system.GetInputPort("plant_state").FixValue(context, state)
+        system.GetInputPort("references").FixValue(context, references)
+        x, J = kinematics(state[:nq])
+        expected = {"position_error": x - references[:m],
+                    "velocity_error": J @ state[nq + speeds] - references[m:2 * m],
+                    "end_effector_position": x}
+        for name, value in expected.items():
+            np.testing.assert_array_equal(system.GetOutputPort(name).Eval(context), value)
+        references[2 * m:] += 1.0
+        system.GetInputPort("references").FixValue(context, references)
+        np.testing.assert_array_equal(system.GetOutputPort("velocity_error").Eval(context),
+                                      expected["velocity_error"])
