@@ -57,7 +57,7 @@ class ModelQueries:
     def reduced_jacobian_bias(self, zeta, qdot):
         """J̇ q̇ (task_dim), m/s²."""
         self.set_state(zeta, qdot)
-        return self.calc_reduced_jacobian_bias()
+        return self.calc_reduced_jacobian_bias().copy()
 
     def reduced_dynamics(self, zeta, qdot):
         """(M̄ (n×n), V̄ q̇ (n), Ḡ (n)) at ζ and q̇: M̄ q̈ + V̄ q̇ + Ḡ = τ (N m)."""

@@ -51,6 +51,21 @@ def planar_tip_kinematics(q, lengths, x, J, dJ):
             dJ[k, 0, j], dJ[k, 1, j] = -X[s], -Y[s]
 
 
+@njit(cache=True)
+def jacobian_bias_into(dJ, qdot, out):
+    """out (2) = J̇ q̇ = Σ_k ∂J/∂q_k q̇_k q̇, summed as numpy's
+    einsum("kaj,k,j->a", dJ, q̇, q̇): over k outside, each row's partial
+    sum over j, (∂J/∂q_k)_aj q̇_k q̇_j from the left."""
+    n = qdot.shape[0]
+    out[:] = 0.0
+    for k in range(n):
+        for a in range(out.shape[0]):
+            s = 0.0
+            for j in range(n):
+                s += dJ[k, a, j] * qdot[k] * qdot[j]
+            out[a] += s
+
+
 class PlanarArmModel(ModelQueries):
     """The planar arm (a PlanarArmParameters) evaluated at a state (q, q̇),
     with MobileManipulatorModel's methods; sizes as attributes
@@ -78,6 +93,7 @@ class PlanarArmModel(ModelQueries):
         self._kinematics_set = False
         self._M = None
         self._V_bar_w = np.empty(n)
+        self._Jdot_qdot = np.empty(TASK_DIM)
 
     # -- closed-form kinematics at any q ------------------------------------------------
 
@@ -102,6 +118,15 @@ class PlanarArmModel(ModelQueries):
         self._qdot[:] = 0.0 if qdot is None else qdot
         self.plant.SetPositions(self.context, self._q)
         self.plant.SetVelocities(self.context, self._qdot)
+        self._kinematics_set = False
+        self._M = None
+
+    def set_plant_state(self, state):
+        """Sets q and q̇ from the plant state [q; q̇] (2n), with one plant call."""
+        n = self.num_positions
+        self._q[:] = state[:n]
+        self._qdot[:] = state[n:]
+        self.plant.SetPositionsAndVelocities(self.context, state)
         self._kinematics_set = False
         self._M = None
 
@@ -130,7 +155,8 @@ class PlanarArmModel(ModelQueries):
     def calc_reduced_jacobian_bias(self):
         """J̇ q̇ (2), m/s²."""
         self._tip()
-        return np.einsum("kaj,k,j->a", self._dJ, self._qdot, self._qdot)
+        jacobian_bias_into(self._dJ, self._qdot, self._Jdot_qdot)
+        return self._Jdot_qdot
 
     def calc_reduced_dynamics(self):
         """(M̄ = M, V̄ q̇ = C q̇ + D q̇, Ḡ = −τ_g): M̄ q̈ + V̄ q̇ + Ḡ = τ."""

@@ -236,3 +236,22 @@ def test_a_user_supplied_controller_is_wired(name):
     assert set(arrays) == set(expected)
     for key in expected:
         np.testing.assert_array_equal(arrays[key], expected[key], err_msg=key)
+
+
+def test_the_planar_models_compiled_jacobian_bias_sums_as_einsum():
+    """J̇ q̇ of PlanarArmModel (compiled) is numpy's einsum over ∂J/∂q_k to the
+    bit (planar_dls_gpm's bit-identity rests on this), for 2 to 8 links; and
+    set_plant_state is set_state(q, q̇)."""
+    from systems.planar_arm import PlanarArmParameters
+    rng = np.random.default_rng(4)
+    for n in (2, 4, 6, 8):
+        model = PlanarArmModel(PlanarArmParameters(*(tuple(rng.uniform(0.2, 1.0, n))
+                                                     for _ in range(4))))
+        for _ in range(30):
+            state = rng.normal(size=2 * n) * 2
+            model.set_plant_state(state)
+            expected = np.einsum("kaj,k,j->a", model.jacobian_derivatives(state[:n]),
+                                 state[n:], state[n:])
+            np.testing.assert_array_equal(model.calc_task_kinematics()[2], expected)
+            np.testing.assert_array_equal(model.reduced_jacobian_bias(state[:n], state[n:]),
+                                          expected)
