@@ -189,14 +189,8 @@ class MobileManipulatorModel(ModelQueries):
         return self._translational_jacobian() @ self._S_bar
 
     def calc_reduced_jacobian_bias(self):
-        """J̇ q̇ (3), m/s²: ẍ = J q̈ + J̇ q̇, J̇ q̇ = J̇_ζ ζ̇ + J_ζ Ṡ̄ q̇."""
-        self._restore_velocities()
-        J_zeta = self._translational_jacobian()
-        reduced_velocity_matrix_rate_times(self._phi, self._qdot, self._qdot, self._r, self._b,
-                                           self._Sdot_w)
-        return (self.plant.CalcBiasTranslationalAcceleration(
-            self.context, JacobianWrtVariable.kV, self._E, self._zero3, self._W, self._W)[:, 0]
-            + J_zeta @ self._Sdot_w)
+        """J̇ q̇ (3), m/s²: ẍ = J q̈ + J̇ q̇, J̇ q̇ = J̇_ζ ζ̇ + J_ζ Ṡ̄ q̇ (the model's buffer)."""
+        return self.calc_task_kinematics()[2]
 
     def calc_task_kinematics(self):
         """(x (3), J (3×5), J̇ q̇ (3)) at the state, one pass (the model's
