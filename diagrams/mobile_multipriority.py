@@ -63,7 +63,7 @@ import dataclasses as dc
 import typing
 
 import numpy as np
-from pydrake.systems.primitives import ConstantVectorSource, Multiplexer
+from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, Multiplexer
 
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_positive)
@@ -220,16 +220,18 @@ def MakeMobileMultiPriorityController(scenario, num_objectives):
 
 
 def AddTaskReferences(builder, trajectory, targets):
-    """A multiplexer stacking the end-effector path (x_d, ẋ_d, ẍ_d of
-    `trajectory`) with the constant objective targets w_d (ẇ_d = ẅ_d = 0) into
-    the resolver's references [x_d; w_d; ẋ_d; 0; ẍ_d; 0] (3 (3 + k)); returns
-    its output port."""
+    """The resolver's references [x_d; w_d; ẋ_d; 0; ẍ_d; 0] (3 (3 + k)): the
+    end-effector path of `trajectory` (its `references` [x_d; ẋ_d; ẍ_d], split
+    by a Demultiplexer) stacked by a Multiplexer with the constant objective
+    targets w_d (ẇ_d = ẅ_d = 0); returns the multiplexer's output port."""
     k = len(targets)
+    path = builder.AddNamedSystem("path_references", Demultiplexer([TASK_DIM] * 3))
+    builder.Connect(trajectory.GetOutputPort("references"), path.get_input_port())
     mux = builder.AddNamedSystem("stacked_references", Multiplexer([TASK_DIM, k] * 3))
     for i, (name, value) in enumerate((("x_d", targets), ("xdot_d", np.zeros(k)),
                                        ("xddot_d", np.zeros(k)))):
         source = builder.AddNamedSystem(f"objective_{name}",
                                         ConstantVectorSource(np.asarray(value, dtype=float)))
-        builder.Connect(trajectory.GetOutputPort(name), mux.get_input_port(2 * i))
+        builder.Connect(path.get_output_port(i), mux.get_input_port(2 * i))
         builder.Connect(source.get_output_port(), mux.get_input_port(2 * i + 1))
     return mux.get_output_port()

@@ -102,17 +102,17 @@ def _check_size(role, kind, port, expected):
                         f"expected {expected}")
 
 
-_REFERENCES = (("references", "3·k"),)  # [x_d; ẋ_d; ẍ_d], stacked tasks
+_TASK_REFERENCES = (("references", "3·k"),)  # [x_d; ẋ_d; ẍ_d], stacked tasks
 _RESOLUTION = (("resolution", "r"),)  # [q̇_r; q̈_r; x − x_d; J_1 row-major]
 _RESOLVED = (("qdot_r", "n"), ("qddot_r", "n"), ("task_error", "k"))  # parts, logged
 
 # The planar arm's diagram (diagrams.planar.BuildPlanarDiagram).
 PLANAR_ROLES = {role.name: role for role in (
     Role("trajectory", "desired tasks [x_d; ẋ_d; ẍ_d], stacked (m, rad), and x_d",
-         outputs=(*_REFERENCES, ("x_d", "k"))),
+         outputs=(*_TASK_REFERENCES, ("x_d", "k"))),
     Role("resolver", "reference joint speeds q̇_r, q̈_r, the task errors and J_1, in one "
          "vector, and its parts",
-         inputs=(("plant_state", "2·n"), *_REFERENCES),
+         inputs=(("plant_state", "2·n"), *_TASK_REFERENCES),
          outputs=(*_RESOLUTION, *_RESOLVED)),
     Role("controller", "joint torques (N m)",
          inputs=(("plant_state", "2·n"), *_RESOLUTION),
@@ -121,10 +121,11 @@ PLANAR_ROLES = {role.name: role for role in (
 )}
 
 _PATH = (("x_d", "m"), ("xdot_d", "m"), ("xddot_d", "m"))
+_PATH_REFERENCES = (("references", "3·m"),)
 _EXTENDED = tuple((name, "n") for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed"))
 _MOBILE_COMMON = (
-    Role("trajectory", "desired end-effector path p_d, ṗ_d, p̈_d (m, m/s, m/s²)",
-         outputs=_PATH),
+    Role("trajectory", "desired end-effector path [p_d; ṗ_d; p̈_d] (m, m/s, m/s²) and its parts",
+         outputs=(*_PATH_REFERENCES, *_PATH)),
     Role("objectives", "secondary objectives w, ∂w/∂q (row-major), safety margins u ∈ [0, 1]",
          inputs=(("plant_state", "nx"), ("support_forces", "n_c")),
          outputs=(("objectives", "n_s"), ("objective_gradients", "n_s·n"),
@@ -154,7 +155,7 @@ MOBILE_ROLES = {role.name: role for role in (
 DLS_GPM_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("controller", "wheel and arm torques (N m)",
-         inputs=(("plant_state", "nx"), *_PATH, ("objective_gradient", "n")),
+         inputs=(("plant_state", "nx"), *_PATH_REFERENCES, ("objective_gradient", "n")),
          outputs=(("actuation", "n"),),
          optional_outputs=(("qdot_dls", "n"), ("damping_factor", "1"))),
 )}
@@ -186,7 +187,7 @@ MOBILE_MULTIPRIORITY_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("resolver", "reference speeds q̇_r, q̈_r of the end effector and the objective rows, "
          "the task errors and J_1, in one vector, and its parts",
-         inputs=(("plant_state", "nx"), *_REFERENCES),
+         inputs=(("plant_state", "nx"), *_TASK_REFERENCES),
          outputs=(*_RESOLUTION, *_RESOLVED)),
     Role("controller", "wheel and arm torques (N m)",
          inputs=(("plant_state", "nx"), *_RESOLUTION),

@@ -126,8 +126,8 @@ def test_tip_over_window_mean_and_objective_by_name():
 def test_a_step_logger_of_part_of_a_port_logs_those_entries(start, stop):
     builder = DiagramBuilder()
     port = builder.AddSystem(HalfRateLimitCycle()).get_output_port()
-    whole = StepLogs(builder, {"whole": port}, H)["whole"]
-    part = StepLogs(builder, {"part": (port, start, stop)}, H)["part"]
+    logs = StepLogs(builder, {"whole": port, "part": (port, start, stop)}, H)
+    whole, part = logs["whole"], logs["part"]
     simulator = Simulator(builder.Build())
     simulator.AdvanceTo(0.05)
     context = simulator.get_context()
