@@ -29,8 +29,9 @@ def multipriority_control_step(Y, a_hat, s, Ms, e1, J1, K, k1, a_true, Gamma, h,
     ½ ãᵀΓ⁻¹ã term only in adaptive mode.
 
     Args:
-        Y: regressor (n, p); a_hat, a_true, Gamma: (p,); s, Ms, K: (n,);
-        e1: x̃_1 (m1,); J1: (m1, n); k1, h: scalars.
+        Y: regressor (n, p); a_true, Gamma: (p,); a_hat, a_next: at least p
+        entries (the first p are used); s, Ms, K: (n,); e1: x̃_1 (m1,);
+        J1: (m1, n); k1, h: scalars.
     """
     n, p = Y.shape
     V = 0.0
@@ -132,22 +133,31 @@ class MultiPriorityController(LeafSystem):
         self._resolution_port = self.DeclareVectorInputPort(
             "resolution", 2 * n + k + main_task_dim * n)
 
+        # Discrete state: τ, and z = [â; V] (one group: one access per update).
+        p = len(self._a)
         self._tau_index = self.DeclareDiscreteState(n)
-        self._a_index = self.DeclareDiscreteState(BasicVector(np.asarray(a_hat0, float)))
-        self._V_index = self.DeclareDiscreteState(1)
+        self._z_index = self.DeclareDiscreteState(BasicVector(
+            np.append(np.asarray(a_hat0, float), 0.0)))
         # Samples at t = 0, h, 2h, …. The initialization event fills τ(0) and V(0)
         # (so that they are not zero before the first sample) without adapting.
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareStateOutputPort("actuation", self._tau_index)
-        self.DeclareStateOutputPort("a_hat", self._a_index)
-        self.DeclareStateOutputPort("lyapunov", self._V_index)
+        z_ticket = {self.discrete_state_ticket(self._z_index)}
+        self.DeclareVectorOutputPort("a_hat", p, self._part_of_z(0, p), z_ticket)
+        self.DeclareVectorOutputPort("lyapunov", 1, self._part_of_z(p, p + 1), z_ticket)
+
+    def _part_of_z(self, start, stop):
+        def calc(context, output):
+            output.SetFromVector(context.get_discrete_state(self._z_index).value()[start:stop])
+        return calc
 
     def _initialize(self, context, discrete_state):
         self._update(context, discrete_state, step=0.0)
 
     def _update(self, context, discrete_state, step=None):
-        # discrete_state holds the current τ, â, V: â is read and advanced in place.
+        # discrete_state holds the current τ and z = [â; V]: â is read and advanced
+        # in place (the step kernel reads and writes z's first p entries).
         n = self._n
         x = self._state_port.Eval(context)
         r = self._resolution_port.Eval(context)
@@ -163,9 +173,8 @@ class MultiPriorityController(LeafSystem):
             s = qd - qd_r
             Y = self._Y(q, qd, qd_r, r[n:2 * n])
             Ms = self._Y.mass_times(q, s, self._G_true)
-        a_hat = discrete_state.get_mutable_value(self._a_index)
-        V = multipriority_control_step(
-            Y, a_hat, s, Ms, r[self._e1], r[self._J1].reshape(self._m1, n), self._K, self._k1,
+        z = discrete_state.get_mutable_value(self._z_index)
+        z[-1] = multipriority_control_step(
+            Y, z, s, Ms, r[self._e1], r[self._J1].reshape(self._m1, n), self._K, self._k1,
             self._a, self._Gamma, self._h if step is None else step, self._adaptive,
-            discrete_state.get_mutable_value(self._tau_index), a_hat)
-        discrete_state.get_mutable_value(self._V_index)[0] = V
+            discrete_state.get_mutable_value(self._tau_index), z)
