@@ -22,17 +22,18 @@ def LogPorts(builder, ports, period, name):
     Returns:
         dict key → LoggedColumns.
     """
-    parts, offset = [], 0
+    inputs, columns = {}, {}  # port → its first column; key → its columns
     for key, port in ports.items():
         port, start, stop = port if isinstance(port, tuple) else (port, 0, port.size())
-        parts.append((key, port, offset + start, offset + stop))
-        offset += port.size()
-    mux = builder.AddNamedSystem(f"{name}_signals", Multiplexer([p.size() for _, p, _, _ in parts]))
-    for i, (_, port, _, _) in enumerate(parts):
+        if port not in inputs:  # a port logged under several keys is connected once
+            inputs[port] = sum(p.size() for p in inputs)
+        columns[key] = (inputs[port] + start, inputs[port] + stop)
+    mux = builder.AddNamedSystem(f"{name}_signals", Multiplexer([p.size() for p in inputs]))
+    for i, port in enumerate(inputs):
         builder.Connect(port, mux.get_input_port(i))
     logger = LogVectorOutput(mux.get_output_port(), builder, period)
     logger.set_name(name)
-    return {key: LoggedColumns(logger, start, stop) for key, _, start, stop in parts}
+    return {key: LoggedColumns(logger, start, stop) for key, (start, stop) in columns.items()}
 
 
 class LoggedColumns:
