@@ -133,16 +133,20 @@ def mobile_cases():
         from pydrake.multibody.plant import MultibodyPlant
 
         from systems.mobile_manipulator import AddMobileManipulator
-        from systems.wheel_constraints import WheelConstraints, wheel_constraint_step
+        from systems.wheel_constraints import (GROUND_WRENCH, WheelConstraints,
+                                               wheel_constraint_output)
         plant = MultibodyPlant(time_step=0.0)
         AddMobileManipulator(plant)
         plant.Finalize()
         system = WheelConstraints(plant)
-        return (wheel_constraint_step,
-                (rng.normal(size=16), rng.normal(size=5), system._tree.links,
-                 system._tree.gravity, system._platform, system._B, system._damping,
-                 system._effort_limit, system._r, system._b, system.drift_rate,
-                 np.empty(8), np.empty(3), np.empty(3), np.empty(3)), None)
+
+        def fresh_state(*args):  # a zeroed workspace: nothing reused, the wrench pass run
+            args[5][:] = 0.0
+            return wheel_constraint_output(*args)
+        return (fresh_state,
+                (rng.normal(size=16), rng.normal(size=5), system._links, system._B,
+                 system._constants, np.zeros_like(system._work), GROUND_WRENCH, np.empty(3)),
+                None)
 
     profile = joint_space_controller.DriveAndSwing()
     return {
@@ -152,7 +156,7 @@ def mobile_cases():
              -2.0 * np.ones(n), 2.0 * np.ones(n), np.full(n_s, 0.5), True), None),
         "egpm_step (n = 5, m = 3, aligned)": egpm,
         "rannc_step (5 networks × 200 hidden × 28 inputs)": network,
-        "wheel_constraint_step (8 velocities)": wheels,
+        "wheel_constraint_output (8 velocities, new state, ground_wrench)": wheels,
         "joint_space_control": lambda: (
             joint_space_controller.joint_space_control,
             (2.0, rng.normal(size=16), rng.normal(size=8), 1.0, 1.5, 7.5, 1.5, 0.5, 0.4,

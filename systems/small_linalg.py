@@ -17,8 +17,19 @@ def cholesky_solve(G, rhs, out):
     """Solves G X = rhs for a symmetric positive-definite G (m, m), rhs (m, k),
     into out (m, k). Returns False, leaving out undefined, when G is not
     numerically positive definite (a pivot ≤ 0)."""
+    L = np.zeros((G.shape[0], G.shape[0]))
+    if not cholesky_factor_into(G, L):
+        return False
+    cholesky_substitute_into(L, rhs, out)
+    return True
+
+
+@njit(cache=True)
+def cholesky_factor_into(G, L):
+    """L (m, m) lower triangular with L Lᵀ = G, for a symmetric G (m, m); only
+    L's lower triangle is written. Returns False (L partly written) when G is
+    not numerically positive definite (a pivot ≤ 0)."""
     m = G.shape[0]
-    L = np.zeros((m, m))
     for j in range(m):
         d = G[j, j]
         for p in range(j):
@@ -31,6 +42,14 @@ def cholesky_solve(G, rhs, out):
             for p in range(j):
                 s -= L[i, p] * L[j, p]
             L[i, j] = s / L[j, j]
+    return True
+
+
+@njit(cache=True)
+def cholesky_substitute_into(L, rhs, out):
+    """out (m, k) = (L Lᵀ)⁻¹ rhs (m, k) for a `cholesky_factor_into` factor L,
+    column by column; out may be rhs (each entry is read before it is written)."""
+    m = L.shape[0]
     for c in range(rhs.shape[1]):
         for i in range(m):  # L y = rhs
             s = rhs[i, c]
@@ -42,7 +61,6 @@ def cholesky_solve(G, rhs, out):
             for p in range(i + 1, m):
                 s -= L[p, i] * out[p, c]
             out[i, c] = s / L[i, i]
-    return True
 
 
 @njit(cache=True)
