@@ -40,7 +40,6 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
 from systems.mobile_manipulator import REFERENCE_ROBOT, WHEEL_NAMES
 
 
@@ -82,18 +81,31 @@ def tip_over_objective_gradient(N, dN):
     return -(2.0 / 3.0) * (d @ np.asarray(dN))
 
 
+# The outputs of `support_output`, by its `part` argument.
+SUPPORT_FORCES, TIP_OVER_OBJECTIVE, LIFT_OFF = 0, 1, 2
+
+
 @njit(cache=True)
-def support_forces_into(wrench, C_inv, threshold, N, objective, lift_off):
-    """N = C⁻¹ [F_z, M_x, M_y], objective[0] = w2, lift_off = (N < threshold)."""
-    mean = 0.0
+def support_output(wrench, C_inv, threshold, part, out):
+    """One output of SupportForces into out: N = C⁻¹ [F_z, M_x, M_y] (3) for
+    part = SUPPORT_FORCES, w2 (1) for TIP_OVER_OBJECTIVE, the indicators
+    (N_i < threshold) (3) for LIFT_OFF."""
+    N = np.empty(3)
     for i in range(3):
         N[i] = C_inv[i, 0] * wrench[0] + C_inv[i, 1] * wrench[1] + C_inv[i, 2] * wrench[2]
-        mean += N[i] / 3.0
-    w = 0.0
-    for i in range(3):
-        w -= (N[i] - mean) ** 2 / 3.0
-        lift_off[i] = 1.0 if N[i] < threshold else 0.0
-    objective[0] = w
+    if part == SUPPORT_FORCES:
+        out[:] = N
+    elif part == TIP_OVER_OBJECTIVE:
+        mean = 0.0
+        for i in range(3):
+            mean += N[i] / 3.0
+        w = 0.0
+        for i in range(3):
+            w -= (N[i] - mean) ** 2 / 3.0
+        out[0] = w
+    else:
+        for i in range(3):
+            out[i] = 1.0 if N[i] < threshold else 0.0
 
 
 class QuasiStaticSupport:
@@ -188,18 +200,25 @@ class SupportForces(LeafSystem):
         super().__init__()
         params.validate()
         self._C_inv = np.linalg.inv(support_matrix(params.contact_points))
-        self.lift_off_threshold = float(lift_off_threshold)
+        self._lift_off_threshold = float(lift_off_threshold)
         self.wheel_names = WHEEL_NAMES
 
         self._wrench_port = self.DeclareVectorInputPort("ground_wrench", 3)
-        outputs = (("support_forces", 3), ("tip_over_objective", 1), ("lift_off", 3))
-        DeclareCachedOutputs(self, "support_values", self._calc_values,
-                             {self.all_input_ports_ticket()},
-                             [(name, size, name) for name, size in outputs],
-                             model_value={name: np.zeros(size) for name, size in outputs})
+        for name, size, part in (("support_forces", 3, SUPPORT_FORCES),
+                                 ("tip_over_objective", 1, TIP_OVER_OBJECTIVE),
+                                 ("lift_off", 3, LIFT_OFF)):
+            self.DeclareVectorOutputPort(name, size, self._output(part),
+                                         {self.all_input_ports_ticket()})
 
-    def _calc_values(self, context, abstract_value):
-        values = abstract_value.get_mutable_value()
-        support_forces_into(self._wrench_port.Eval(context), self._C_inv,
-                            self.lift_off_threshold, values["support_forces"],
-                            values["tip_over_objective"], values["lift_off"])
+    @property
+    def lift_off_threshold(self):
+        """A normal force below this (N) counts as lift-off."""
+        return self._lift_off_threshold
+
+    def _output(self, part):
+        wrench_port, C_inv, threshold = self._wrench_port, self._C_inv, self._lift_off_threshold
+
+        def calc(context, output):
+            support_output(wrench_port.Eval(context), C_inv, threshold, part,
+                           output.get_mutable_value())
+        return calc
