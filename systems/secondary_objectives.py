@@ -210,6 +210,8 @@ class Manipulability(Objective):
         self._tangent = tangent
         self._dJ = jacobian_derivatives
         self.w1_safe = float(w1_safe)
+        # dJ and ∂w1/∂q with no entries, for `value` (reshaped to J's shape on first use).
+        self._no_derivatives, self._no_gradient = np.zeros((0, 0, 0)), np.zeros(0)
 
     def __call__(self, zeta, support_forces=None):
         _, J = self._kinematics(zeta)
@@ -223,7 +225,10 @@ class Manipulability(Objective):
 
     def value(self, zeta, support_forces=None):
         """w1 alone (no ∂J/∂q)."""
-        return manipulability(np.asarray(self._kinematics(zeta)[1], dtype=float))
+        J = np.ascontiguousarray(self._kinematics(zeta)[1], dtype=float)
+        if self._no_derivatives.shape[1:] != J.shape:
+            self._no_derivatives = np.zeros((0,) + J.shape)
+        return _manipulability_kernel(J, self._no_derivatives, self._no_gradient)
 
     def margin(self, zeta, w, support_forces=None):
         return singularity_margin(w, self.w1_safe)
@@ -454,11 +459,14 @@ class ObjectiveSet:
     def __len__(self):
         return len(self.objectives)
 
-    def values(self, zeta, support_forces=None):
+    def values(self, zeta, support_forces=None, out=None):
         """w (n_s,) alone: an objective's `value(ζ, N)` where it has one (no
-        gradient), else the w of its full evaluation."""
-        return np.array([o.value(zeta, support_forces) if hasattr(o, "value")
-                         else o(zeta, support_forces)[0] for o in self.objectives], dtype=float)
+        gradient), else the w of its full evaluation; written into out if given."""
+        w = np.empty(len(self.objectives)) if out is None else out
+        for i, o in enumerate(self.objectives):
+            w[i] = o.value(zeta, support_forces) if hasattr(o, "value") else o(zeta,
+                                                                               support_forces)[0]
+        return w
 
     def gradient(self, i, zeta, support_forces=None):
         """∂w_i/∂q (n,) of objective i alone, as the objective computes it
@@ -552,7 +560,7 @@ class SecondaryObjectives(LeafSystem):
     def _calc_values(self, context, output):
         zeta = self._state_port.Eval(context)[:self._nq]
         N = self._support_port.Eval(context) if self._objectives.needs_support_forces else None
-        output.set_value(self._objectives.values(zeta, N))
+        self._objectives.values(zeta, N, output.get_mutable_value())
 
     def _calc(self, context, abstract_value):
         zeta = self._state_port.Eval(context)[:self._nq]
