@@ -42,6 +42,7 @@ class ObjectiveTasks:
         self._objectives = list(objectives)
         self._n = int(num_speeds)
         self.dims = [self._m] + [1] * len(self._objectives)
+        self._rows = sum(self.dims)
         self._needs_forces = any(o.needs_support_forces for o in self._objectives)
         if self._needs_forces and support_forces is None:
             name = next(o.name for o in self._objectives if o.needs_support_forces)
@@ -50,12 +51,14 @@ class ObjectiveTasks:
         self._support_forces = support_forces
 
     def __call__(self, zeta):
-        B, m = zeta.shape[0], self._m
-        x = np.empty((B, sum(self.dims)))
-        J = np.empty((B, sum(self.dims), self._n))
+        B, m, rows = zeta.shape[0], self._m, self._rows
+        x = np.empty((B, rows))
+        J = np.empty((B, rows, self._n))
+        kinematics, objectives = self._kinematics, self._objectives
         for b in range(B):
-            x[b, :m], J[b, :m] = self._kinematics(zeta[b])
-            N = self._support_forces(zeta[b]) if self._needs_forces else None
-            for i, objective in enumerate(self._objectives):
-                x[b, m + i], J[b, m + i] = objective(zeta[b], N)
+            zeta_b = zeta[b]
+            x[b, :m], J[b, :m] = kinematics(zeta_b)
+            N = self._support_forces(zeta_b) if self._needs_forces else None
+            for i, objective in enumerate(objectives):
+                x[b, m + i], J[b, m + i] = objective(zeta_b, N)
         return x, J
