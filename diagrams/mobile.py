@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
+from diagrams.logs import LogPorts
 from diagrams.metrics import StepLogs
 from diagrams.monitors import MakeLiftOffCheck
 from diagrams.scenario_base import Scenario
@@ -194,17 +194,16 @@ def ConnectActuation(builder, actuation, plant, wheels):
     builder.Connect(actuation, wheels.GetInputPort("actuation"))
 
 
-def mobile_loggers(builder, plant, wheels, support, actuation, period):
-    """Loggers of the signals every mobile run records (results keys)."""
+def mobile_logged_ports(plant, wheels, support, actuation):
+    """The signals every mobile run records at the log period (results key →
+    output port, for diagrams.logs.LogPorts)."""
     return {
-        "state": LogVectorOutput(plant.get_state_output_port(), builder, period),
-        "tau": LogVectorOutput(actuation, builder, period),
-        "support_forces": LogVectorOutput(support.GetOutputPort("support_forces"), builder, period),
-        "tip_over_objective": LogVectorOutput(support.GetOutputPort("tip_over_objective"),
-                                              builder, period),
-        "constraint_residual": LogVectorOutput(wheels.GetOutputPort("constraint_residual"),
-                                               builder, period),
-        "multipliers": LogVectorOutput(wheels.GetOutputPort("multipliers"), builder, period),
+        "state": plant.get_state_output_port(),
+        "tau": actuation,
+        "support_forces": support.GetOutputPort("support_forces"),
+        "tip_over_objective": support.GetOutputPort("tip_over_objective"),
+        "constraint_residual": wheels.GetOutputPort("constraint_residual"),
+        "multipliers": wheels.GetOutputPort("multipliers"),
     }
 
 
@@ -251,12 +250,9 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     ConnectActuation(builder, AppliedActuation(builder, actuation, scenario.model_error,
                                                scenario.control_period), plant, wheels)
 
-    period = scenario.log_period
-    loggers = mobile_loggers(builder, plant, wheels, support, actuation, period)
-    loggers["task_error"] = LogVectorOutput(controller.GetOutputPort("arm_joint_error"),
-                                            builder, period)
-    for name, logger in loggers.items():
-        logger.set_name(f"log_{name}")
+    loggers = LogPorts(builder, {**mobile_logged_ports(plant, wheels, support, actuation),
+                                 "task_error": controller.GetOutputPort("arm_joint_error")},
+                       scenario.log_period, "log")
     step_loggers = StepLogs(builder, {
         "position_error": controller.GetOutputPort("arm_joint_error"),
         **mobile_step_ports(support, actuation)}, scenario.control_period)

@@ -18,14 +18,14 @@ import typing
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
+from diagrams.logs import LogPorts
 from diagrams.metrics import StepLogs
 from diagrams.mobile_multipriority import (REDUCED_SPEEDS, AddTaskReferences, MultiPriority,
                                            MakeMobileMultiPriorityController,
                                            MakeMobileMultiPriorityResolver, MakeMobileRegressor)
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileRun, mobile_info,
-                             mobile_loggers, mobile_step_ports)
+                             mobile_logged_ports, mobile_step_ports)
 from diagrams.monitors import LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck
 from diagrams.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES,
                            present_outputs)
@@ -440,9 +440,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     ConnectActuation(builder, AppliedActuation(builder, actuation, scenario.model_error, h),
                      plant, wheels)
 
-    period = scenario.log_period
-    loggers = mobile_loggers(builder, plant, wheels, support, actuation, period)
     logged = {
+        **mobile_logged_ports(plant, wheels, support, actuation),
         "task_error": errors.GetOutputPort("position_error"),
         "task_velocity_error": errors.GetOutputPort("velocity_error"),
         "end_effector": errors.GetOutputPort("end_effector_position"),
@@ -451,10 +450,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         "safety_margins": objectives.GetOutputPort("safety_margins"),
         **extra_logs,
     }
-    for name, port in logged.items():
-        loggers[name] = LogVectorOutput(port, builder, period)
-    for name, logger in loggers.items():
-        logger.set_name(f"log_{name}")
+    loggers = LogPorts(builder, logged, scenario.log_period, "log")
     step_loggers = StepLogs(builder, {
         "position_error": errors.GetOutputPort("position_error"),
         "objectives": objectives.GetOutputPort("objectives"),

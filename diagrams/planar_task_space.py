@@ -24,8 +24,8 @@ import typing
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
+from diagrams.logs import LogPorts
 from diagrams.metrics import StepLogs
 from diagrams.mobile_control import DlsGpm, Rannc, check_scenario_objectives
 from diagrams.monitors import MakeSingularityCheck
@@ -232,10 +232,7 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
               "x_d": trajectory.GetOutputPort("x_d"),
               "objectives": objectives.GetOutputPort("objectives"),
               "safety_margins": objectives.GetOutputPort("safety_margins"), **logged}
-    loggers = {}
-    for name, port in logged.items():
-        loggers[name] = LogVectorOutput(port, builder, scenario.log_period)
-        loggers[name].set_name(f"log_{name}")
+    loggers = LogPorts(builder, logged, scenario.log_period, "log")
     step_loggers = StepLogs(builder, {
         "position_error": errors.GetOutputPort("position_error"), "tau": actuation,
         "objectives": objectives.GetOutputPort("objectives")}, h)
