@@ -6,10 +6,11 @@ tasks n_s.
 
 One step is what the mobile diagram does at each control sample, on a
 Diagram of the planner wired to the resolver: new inputs (u, ∂w/∂q, q̇, plant
-state) at the next sample time; the seven resolver outputs a controller
-pulls (which compute the planner and the resolver's sample: kinematics,
-null-space transport, J^†, integrals); optionally every other output (the
-null basis and the planner's three, as a logger at the control rate would);
+state) at the next sample time; the resolver's extended_task, which a
+controller pulls (which computes the planner and the resolver's sample:
+kinematics, null-space transport, J^†, integrals); optionally every other
+output (J_E^†, the null basis and the planner's three, as a logger at the
+control rate would);
 then the resolver's discrete update applied to the context.
 
 The inputs are set with FixValue; that cost (which a diagram replaces by
@@ -70,13 +71,13 @@ class Case:
                         resolver.GetInputPort("self_motion_velocities"))
         for name in ("safety_margins", "objective_gradients", "joint_speeds"):
             builder.ExportInput(planner.GetInputPort(name), name)
-        for name in ("plant_state", "x_d", "xdot_d", "xddot_d"):
+        for name in ("plant_state", "references"):
             builder.ExportInput(resolver.GetInputPort(name), name)
-        self.controller_ports = []  # what a controller pulls at each sample
-        for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv"):
-            self.controller_ports.append(builder.ExportOutput(resolver.GetOutputPort(name), name))
-        self.other_ports = [builder.ExportOutput(resolver.GetOutputPort("null_basis"),
-                                                 "null_basis")]
+        # What a controller pulls at each sample.
+        self.controller_ports = [builder.ExportOutput(resolver.GetOutputPort("extended_task"),
+                                                      "extended_task")]
+        self.other_ports = [builder.ExportOutput(resolver.GetOutputPort(name), name)
+                            for name in ("J_E_pinv", "null_basis")]
         for name in ("self_motion_gains", "self_motion_velocities", "rule_activations"):
             self.other_ports.append(builder.ExportOutput(planner.GetOutputPort(name), name))
         self.diagram = builder.Build()
@@ -94,8 +95,8 @@ class Case:
         self.x_d, _ = self.kinematics(self.q[0])
         self.zeros = np.zeros(3)
         port = self.diagram.GetInputPort
-        for name in ("x_d", "xdot_d", "xddot_d"):
-            port(name).FixValue(self.context, self.x_d if name == "x_d" else self.zeros)
+        port("references").FixValue(self.context, np.concatenate([self.x_d, self.zeros,
+                                                                  self.zeros]))
         self.inputs = [port(name) for name in ("safety_margins", "objective_gradients",
                                                "joint_speeds", "plant_state")]
 
@@ -171,8 +172,8 @@ def main():
     plan, step, kin = time_kernels(n, n_s, args.steps)
     print(f"mobile-manipulator size (n = {n}, m = 3, n_s = {n_s}, blocks [1, 1]):")
     print("  resolver step + planner step (target ≤ 60 µs):")
-    print(f"    the controller's 7 pulls + update:   {pulled:6.1f} µs")
-    print(f"    every output (11 ports) + update:    {total:6.1f} µs")
+    print(f"    the controller's pull + update:      {pulled:6.1f} µs")
+    print(f"    every output (6 ports) + update:     {total:6.1f} µs")
     print(f"    every output, raw SVD option:        {raw:6.1f} µs")
     print(f"    FixValue of the inputs (not included): {fix:5.1f} µs")
     print(f"  kernels alone: planner {plan:.1f} µs, resolution step {step:.1f} µs "

@@ -125,8 +125,8 @@ def mobile_cases():
         weights = rannc.NetworkWeights.random(n, 200, inputs.size, 0.05, 0).flat()
         return (rannc.rannc_step,
                 (weights, rng.normal(size=16), inputs.source, inputs.scale,
-                 *rng.normal(size=(5, n)), rng.normal(size=n * n), *np.ones((4, n)), np.eye(n),
-                 1e-3, 1e-6, 0.05, True, *np.zeros((4, n)), np.empty((n, 200)),
+                 rng.normal(size=5 * n + n * n), np.ones((4, n)), np.eye(n),
+                 1e-3, 1e-6, 0.05, True, np.zeros(3 * n), np.zeros(n), np.empty((n, 200)),
                  np.empty(inputs.size)), None)
 
     def wheels():

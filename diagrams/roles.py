@@ -6,8 +6,8 @@ diagrams.planar_task_space.BuildPlanarTaskSpaceDiagram) takes, beside the
 scenario, an optional system for each role; `check_role` refuses one whose
 ports do not fit, with one line naming the role, the port and the size.
 
-Sizes are products of the robot's and scenario's symbols (`role_sizes` of
-each builder):
+Sizes are sums of products of the robot's and scenario's symbols
+(`role_sizes` of each builder):
 
 - planar arm: n joints (4 for the paper's arm; `arm.num_links`), m rows of
   the main task, k task rows in all, p model parameters (5 n − 2 = 18 with
@@ -38,7 +38,8 @@ class RoleError(ValueError):
 @dc.dataclass(frozen=True)
 class Role:
     """The ports a role's system must have: (name, size) pairs, the size a
-    product of symbols and integers written with "·" (e.g. "m·n", "2·n")."""
+    sum of products of symbols and integers written with "+" and "·" (e.g.
+    "m·n", "2·n", "5·n+n·n")."""
 
     name: str
     # What the system does, one line for the README's table.
@@ -50,11 +51,14 @@ class Role:
 
 
 def port_size(size, sizes):
-    """The number of entries of a size written as in Role ("m·n") for the
-    symbols in `sizes` (dict symbol → int)."""
-    total = 1
-    for factor in size.split("·"):
-        total *= int(factor) if factor.isdigit() else sizes[factor]
+    """The number of entries of a size written as in Role ("m·n", "5·n+n·n")
+    for the symbols in `sizes` (dict symbol → int)."""
+    total = 0
+    for term in size.split("+"):
+        product = 1
+        for factor in term.split("·"):
+            product *= int(factor) if factor.isdigit() else sizes[factor]
+        total += product
     return total
 
 
@@ -118,7 +122,6 @@ PLANAR_ROLES = {role.name: role for role in (
 )}
 
 _PATH = (("x_d", "m"), ("xdot_d", "m"), ("xddot_d", "m"))
-_EXTENDED = tuple((name, "n") for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed"))
 _MOBILE_COMMON = (
     Role("trajectory", "desired end-effector path p_d, ṗ_d, p̈_d (m, m/s, m/s²)",
          outputs=_PATH),
@@ -129,20 +132,26 @@ _MOBILE_COMMON = (
 )
 
 # The mobile manipulator's diagram with controller: !Rannc (EGPM + planner + RANNC).
+# The resolver reads the trajectory's references, the controller the resolver's
+# extended_task; x_d, ẋ_d (the task error), x_E, x_Ed (logged) and J_E (the loop
+# margin check) are read by the builder.
+_EXTENDED_TASK = (("extended_task", "5·n+n·n"),)
 MOBILE_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
+    Role("trajectory", "desired end-effector path [p_d; ṗ_d; p̈_d] (m, m/s, m/s²)",
+         outputs=(("references", "3·m"), ("x_d", "m"), ("xdot_d", "m"))),
     Role("planner", "self-motion velocities q̇_s, one row of n per objective (rad/s)",
          inputs=(("safety_margins", "n_s"), ("objective_gradients", "n_s·n"),
                  ("joint_speeds", "n")),
          outputs=(("self_motion_velocities", "n_s·n"),),
          optional_outputs=(("rule_activations", "5·n_s"),)),
-    Role("resolver", "extended task x_E, its desired motion and J_E (row-major)",
-         inputs=(("plant_state", "nx"), *_PATH, ("self_motion_velocities", "n_s·n"),
-                 ("objective_gradients", "n_s·n")),
-         outputs=(*_EXTENDED, ("J_E", "n·n")),
+    Role("resolver", "extended task [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed; J_E] (J_E row-major)",
+         inputs=(("plant_state", "nx"), ("references", "3·m"),
+                 ("self_motion_velocities", "n_s·n"), ("objective_gradients", "n_s·n")),
+         outputs=(*_EXTENDED_TASK, ("x_E", "n"), ("x_Ed", "n"), ("J_E", "n·n")),
          optional_outputs=(("null_basis", "n_s·n"),)),
     Role("controller", "wheel and arm torques (N m)",
-         inputs=(("plant_state", "nx"), *_EXTENDED, ("J_E", "n·n")),
+         inputs=(("plant_state", "nx"), *_EXTENDED_TASK),
          outputs=(("actuation", "n"),),
          optional_outputs=(("network_output", "n"),)),
 )}

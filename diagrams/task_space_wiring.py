@@ -3,7 +3,7 @@ with a model (the mobile manipulator, diagrams.mobile_control; the planar
 arm, diagrams.planar_task_space):
 
   EGPM + fuzzy planner + RANNC   trajectory ─► EgpmResolver ◄─ FuzzySelfMotionPlanner ◄─ objectives
-                                                   │ x_E … J_E
+                                                   │ extended_task (x_E … J_E)
                                                    ▼
                                           AdaptiveNeuralController ─► actuation
   DLS-GPM                        trajectory, ∂w/∂q ─► DlsGpmController ─► actuation
@@ -92,7 +92,8 @@ def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, 
         plant: the MultibodyPlant (nq positions, nv velocities).
         kinematics: ζ (nq,) → (x (m,), J (m×n)), the main task in m, rad.
         measured: the plant state output the controllers read (nq + nv).
-        trajectory: a system with outputs x_d, xdot_d, xddot_d (m, m/s, m/s²).
+        trajectory: a system with the output references = [x_d; ẋ_d; ẍ_d]
+            (3 m: m, m/s, m/s²).
         objectives: a system with outputs safety_margins (n_s), objective_gradients (n_s·n).
         speeds: indices of q̇'s n entries among the plant velocities.
         speed_limits: q̇_max (n, rad/s or m/s); the planner shares out
@@ -127,8 +128,7 @@ def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, 
         kinematics, [1] * num_objectives, nq, nv, speeds, h, g.null_space_continuity,
         xddot_sd_filter_time_constant=g.xddot_sd_filter_time_constant))
     builder.Connect(measured, resolver.GetInputPort("plant_state"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
+    builder.Connect(trajectory.GetOutputPort("references"), resolver.GetInputPort("references"))
     builder.Connect(planner.GetOutputPort("self_motion_velocities"),
                     resolver.GetInputPort("self_motion_velocities"))
     builder.Connect(objectives.GetOutputPort("objective_gradients"),
@@ -139,8 +139,8 @@ def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, 
         nq, speeds, g.num_hidden, g.Lambda, g.K_P, g.K_I, g.K, g.gamma, g.weight_scale, g.seed,
         h, boundary_layer=g.boundary_layer, adapt=g.adapt, inputs=inputs))
     builder.Connect(measured, controller.GetInputPort("plant_state"))
-    for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E"):
-        builder.Connect(resolver.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(resolver.GetOutputPort("extended_task"),
+                    controller.GetInputPort("extended_task"))
     check = LoopMarginCheck(margin_model, resolver, plant, speeds, rows,
                             effective_gains(g.K_P, g.K, g.boundary_layer), h,
                             g.loop_margin_check_period)

@@ -244,9 +244,8 @@ def adapt_weights_into(W_ih, theta_h, w_ho, theta_o, hidden, x, step):
 
 
 @njit(cache=True)
-def rannc_step(weights, state, input_source, input_scale, x_E, xd_E, x_Ed, xd_Ed, xdd_Ed, J_E,
-               Lambda, K_P, K_I, K_robust, input_matrix_inverse, h, gamma, boundary_layer, adapt,
-               integral, tau, h_nn, r, hidden, x_in):
+def rannc_step(weights, state, input_source, input_scale, extended, gains, input_matrix_inverse,
+               h, gamma, boundary_layer, adapt, loop, tau, hidden, x_in):
     """One control step of RANNC (Eqs. 21–28), everything in place.
 
     Args:
@@ -254,25 +253,30 @@ def rannc_step(weights, state, input_source, input_scale, x_E, xd_E, x_Ed, xd_Ed
             by Eq. 28 when adapt and h > 0).
         state: plant state [ζ; ζ̇] (2 nζ).
         input_source, input_scale: the networks' `NetworkInputs`.
-        x_E, xd_E, x_Ed, xd_Ed, xdd_Ed: extended task and its desired values (n
-            each); J_E (n n, row-major).
-        Lambda, K_P, K_I, K_robust: the diagonal gains Λ, K_P, K_I, K (n each);
+        extended: [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed (n each); J_E (n n, row-major)],
+            the resolver's extended_task.
+        gains: rows Λ, K_P, K_I, K, the diagonal gains (4, n);
         input_matrix_inverse: (S̄ᵀB)⁻¹ (n, n).
         h: control period (s; 0: neither ∫r nor the weights advance); gamma: Γ;
         boundary_layer: φ (0: sgn); adapt: Eq. 28 on or off.
-        integral: ∫r dt (n), advanced by h r; tau: τ (n); h_nn: ĥ_NN (n);
-        r: filtered error (n); hidden: scratch (n, N_h); x_in: scratch (N_in).
+        loop: [∫r dt; ĥ_NN; r] (3 n): ∫r advanced by h r, the network output
+            and the filtered error written; tau: τ (n);
+        hidden: scratch (n, N_h); x_in: scratch (N_in).
     """
-    n = r.shape[0]
+    n = tau.shape[0]
     H = hidden.shape[1]
     I = x_in.shape[0]
+    x_E, xd_E, x_Ed = extended[:n], extended[n:2 * n], extended[2 * n:3 * n]
+    xd_Ed, xdd_Ed, J_E = extended[3 * n:4 * n], extended[4 * n:5 * n], extended[5 * n:]
+    integral, h_nn, r = loop[:n], loop[n:2 * n], loop[2 * n:3 * n]
+    Lambda = gains[0]
     fill_network_inputs(state, x_Ed, xd_Ed, xdd_Ed, input_source, input_scale, x_in)
     for a in range(n):
         # r = ẋ_E − ẋ_r, ẋ_r = ẋ_Ed − Λ (x_E − x_Ed)
         r[a] = xd_E[a] - (xd_Ed[a] - Lambda[a] * (x_E[a] - x_Ed[a]))
     W_ih, theta_h, w_ho, theta_o = weight_views(weights, n, H, I)
     network_forward_into(W_ih, theta_h, w_ho, theta_o, x_in, h_nn, hidden)
-    force = rannc_task_force(h_nn, r, integral, K_P, K_I, K_robust, boundary_layer)
+    force = rannc_task_force(h_nn, r, integral, gains[1], gains[2], gains[3], boundary_layer)
     for a in range(n):  # τ = (S̄ᵀB)⁻¹ J_Eᵀ F
         s = 0.0
         for b in range(n):
@@ -288,8 +292,8 @@ def rannc_step(weights, state, input_source, input_scale, x_E, xd_E, x_Ed, xd_Ed
 
 
 class AdaptiveNeuralController(LeafSystem):
-    """RANNC, discrete at the control period; network weights and ∫r are
-    discrete state.
+    """RANNC, discrete at the control period; the network weights (when they
+    adapt), ∫r, ĥ_NN, r and τ are discrete state.
 
     Args:
         num_positions: nζ (the network sees all positions ζ).
@@ -302,7 +306,8 @@ class AdaptiveNeuralController(LeafSystem):
         control_period: h (s).
         input_matrix_inverse: (S̄ᵀB)⁻¹ (n, n); identity by default.
         boundary_layer: φ of the sgn term (0: sgn as in the paper).
-        adapt: False freezes the weights (Eq. 28 switched off).
+        adapt: False freezes the weights (Eq. 28 switched off; they are then
+            constants of the system, like the gains, not state).
         inputs: the networks' `NetworkInputs` (default: the paper's x_in).
 
     .. pydrake_system::
@@ -310,16 +315,15 @@ class AdaptiveNeuralController(LeafSystem):
         name: AdaptiveNeuralController
         input_ports:
         - plant_state
-        - x_E
-        - xdot_E
-        - x_Ed
-        - xdot_Ed
-        - xddot_Ed
-        - J_E
+        - extended_task
         output_ports:
         - actuation
         - network_output
         - filtered_error
+
+    ``extended_task`` is the resolver's [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed (n
+    each); J_E (n n, row-major)]. Discrete state: group 0 is [weights
+    (adapting only); ∫r; ĥ_NN; r] (`state_slices`), group 1 is τ.
     """
 
     def __init__(self, num_positions, reduced_speed_indices, num_hidden, Lambda, K_P, K_I,
@@ -336,8 +340,9 @@ class AdaptiveNeuralController(LeafSystem):
         self._inputs = inputs
         num_inputs = inputs.size
         self._x_in = np.empty(num_inputs)  # scratch
-        self._Lambda, self._K_P, self._K_I, self._K_robust = (
-            np.asarray(g, float).reshape(n).copy() for g in (Lambda, K_P, K_I, K_robust))
+        # Rows Λ, K_P, K_I, K.
+        self._gains = np.array([np.asarray(g, float).reshape(n)
+                                for g in (Lambda, K_P, K_I, K_robust)])
         # (S̄ᵀB)⁻¹, the identity by default (the reference robot).
         self._B_inv = np.eye(n) if input_matrix_inverse is None else np.ascontiguousarray(
             input_matrix_inverse, float).reshape(n, n)
@@ -349,21 +354,37 @@ class AdaptiveNeuralController(LeafSystem):
 
         # [ζ; ζ̇]: the mobile plant has as many velocities as positions.
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * num_positions)
-        self._task_ports = [self.DeclareVectorInputPort(name, n) for name in
-                            ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed")]
-        self._J_E_port = self.DeclareVectorInputPort("J_E", n * n)
+        self._extended_port = self.DeclareVectorInputPort("extended_task", 5 * n + n * n)
 
-        initial = NetworkWeights.random(n, num_hidden, num_inputs, weight_scale, seed)
-        self._weights_index = self.DeclareDiscreteState(BasicVector(initial.flat()))
-        self._integral_index = self.DeclareDiscreteState(n)
+        initial = NetworkWeights.random(n, num_hidden, num_inputs, weight_scale, seed).flat()
+        W = initial.size if self._adapt else 0
+        self._frozen_weights = None if self._adapt else initial
+        self.state_slices = {"integral": slice(W, W + n), "network_output": slice(W + n, W + 2 * n),
+                             "filtered_error": slice(W + 2 * n, W + 3 * n)}
+        if self._adapt:
+            self.state_slices["weights"] = slice(0, W)
+        self._W = W
+        self._index = self.DeclareDiscreteState(
+            BasicVector(np.concatenate([initial[:W], np.zeros(3 * n)])))
         self._tau_index = self.DeclareDiscreteState(n)
-        self._h_index = self.DeclareDiscreteState(n)
-        self._r_index = self.DeclareDiscreteState(n)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
         self.DeclareStateOutputPort("actuation", self._tau_index)
-        self.DeclareStateOutputPort("network_output", self._h_index)
-        self.DeclareStateOutputPort("filtered_error", self._r_index)
+        ticket = {self.discrete_state_ticket(self._index)}
+        for name in ("network_output", "filtered_error"):
+            self.DeclareVectorOutputPort(name, n, self._state_part(self.state_slices[name]),
+                                         ticket)
+
+    def weights(self, context):
+        """The flat network weights (`NetworkWeights.flat`) in context."""
+        if self._frozen_weights is not None:
+            return self._frozen_weights
+        return context.get_discrete_state(self._index).value()[:self._W]
+
+    def _state_part(self, part):
+        def calc(context, output):
+            output.set_value(context.get_discrete_state(self._index).value()[part])
+        return calc
 
     def _initialize(self, context, discrete_state):
         self._step(context, discrete_state, 0.0)  # the first sample: no ∫r, no adaptation
@@ -374,12 +395,10 @@ class AdaptiveNeuralController(LeafSystem):
     def _step(self, context, discrete_state, h):
         # discrete_state starts as a copy of the current state: the kernel
         # updates it in place (views), without copying 30 000 weights again.
-        rannc_step(discrete_state.get_mutable_value(self._weights_index),
+        values = discrete_state.get_mutable_value(self._index)
+        W = self._W
+        rannc_step(values[:W] if self._frozen_weights is None else self._frozen_weights,
                    self._state_port.Eval(context), self._inputs.source, self._inputs.scale,
-                   *(p.Eval(context) for p in self._task_ports), self._J_E_port.Eval(context),
-                   self._Lambda, self._K_P, self._K_I, self._K_robust, self._B_inv,
-                   h, self._gamma, self._boundary_layer, self._adapt,
-                   discrete_state.get_mutable_value(self._integral_index),
-                   discrete_state.get_mutable_value(self._tau_index),
-                   discrete_state.get_mutable_value(self._h_index),
-                   discrete_state.get_mutable_value(self._r_index), self._hidden, self._x_in)
+                   self._extended_port.Eval(context), self._gains, self._B_inv, h, self._gamma,
+                   self._boundary_layer, self._adapt, values[W:],
+                   discrete_state.get_mutable_value(self._tau_index), self._hidden, self._x_in)

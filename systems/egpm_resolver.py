@@ -65,9 +65,10 @@ adds a term for that case, which it does not use).
 
 import numpy as np
 from numba import njit
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from systems.cached_outputs import DeclareCachedOutputs
+from systems.cached_outputs import DeclareVectorOutputParts
 from systems.small_linalg import damped_right_pinv, matmul_into, pinv_from_svd
 
 NULL_SPACE_CONTINUITY = ("procrustes", "raw_svd")
@@ -416,11 +417,15 @@ class EgpmResolution:
 
     def step(self, prev, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s):
         """Held vector of the next sample, from the previous one."""
-        x, J = self._evaluate(zeta, qdot.shape[0])
         out = np.empty(prev.shape[0])
+        self.step_into(prev, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s, out)
+        return out
+
+    def step_into(self, prev, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s, out):
+        """`step`, written into out (the held vector's size; not prev)."""
+        x, J = self._evaluate(zeta, qdot.shape[0])
         egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, self._offsets, self._h,
                   self._T_f, self._aligned, out)
-        return out
 
 
 # --------------------------------------------------------------------------------------
@@ -452,12 +457,11 @@ class EgpmResolver(LeafSystem):
         name: EgpmResolver
         input_ports:
         - plant_state
-        - x_d
-        - xdot_d
-        - xddot_d
+        - references
         - self_motion_velocities
         - objective_gradients (optional)
         output_ports:
+        - extended_task
         - x_E
         - xdot_E
         - x_Ed
@@ -468,12 +472,14 @@ class EgpmResolver(LeafSystem):
         - null_basis
 
     ``plant_state`` is [ζ (nζ); v (nv)], the layout of a MultibodyPlant's
-    state; ``x_d``, ``xdot_d``, ``xddot_d`` the desired main task (m);
+    state; ``references`` the desired main task [x_d; ẋ_d; ẍ_d] (3 m);
     ``self_motion_velocities`` the planner's q̇_si, row-major (n_s n);
     ``objective_gradients`` (n_s n), if connected, gives the directions of
-    the first assignment (otherwise the q̇_si do). Outputs: x_E, ẋ_E, x_Ed,
-    ẋ_Ed, ẍ_Ed (n each), J_E and J_E^† row-major (n n), the null basis
-    [J_s1; J_s2; …] row-major ((n − m) n).
+    the first assignment (otherwise the q̇_si do). ``extended_task`` is
+    [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed (n each); J_E (n n, row-major)], what a
+    controller reads; x_E … J_E and the null basis [J_s1; J_s2; …]
+    (J_E's rows m..n, (n − m) n) are its parts. ``J_E_pinv`` is J_E^†,
+    row-major (n n).
 
     Timing: the outputs are a zero-order hold of the last sample, except at a
     sample time itself, where they are computed from the held state and the
@@ -502,26 +508,39 @@ class EgpmResolver(LeafSystem):
                              f"task in n = {n} reduced speeds")
         self.num_tasks = len(self._resolution.block_sizes)
         self._n, self._m, self._nq = n, m, int(num_positions)
-        self._speed_index = self._nq + indices
+        first = self._nq + int(indices[0])
+        # q̇ = v[indices]: a view of the state when the indices are consecutive.
+        self._speed_index = (slice(first, first + n) if np.array_equal(
+            indices, np.arange(indices[0], indices[0] + n)) else self._nq + indices)
         self._h = float(control_period)
-        self._layout = HeldLayout(n, m)
+        self._layout = layout = HeldLayout(n, m)
 
         self._state_port = self.DeclareVectorInputPort("plant_state", self._nq + nv)
-        self._xd_port = self.DeclareVectorInputPort("x_d", m)
-        self._xdd_port = self.DeclareVectorInputPort("xdot_d", m)
-        self._xddd_port = self.DeclareVectorInputPort("xddot_d", m)
+        self._references_port = self.DeclareVectorInputPort("references", 3 * m)
         self._qs_port = self.DeclareVectorInputPort("self_motion_velocities", self.num_tasks * n)
         self._grad_port = self.DeclareVectorInputPort("objective_gradients", self.num_tasks * n)
-        self._held_index = self.DeclareDiscreteState(BasicVector(np.zeros(self._layout.size)))
+        self._held_index = self.DeclareDiscreteState(BasicVector(np.zeros(layout.size)))
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
         # Offset 0, as every controller here: sample times k·h are then the same
         # doubles in every system (an offset h gives h + k·h, an ulp away from
         # (k + 1)·h: a tiny extra integrator step every few periods).
         self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
-        self._cache = DeclareCachedOutputs(
-            self, "sample", self._calc_sample,
-            {self.all_input_ports_ticket(), self.time_ticket(), self.xd_ticket()},
-            [(name, s.stop - s.start, s) for name, s in self._layout.slices.items()])
+        # The sample (a held vector, filled in place), then the ports reading it.
+        self._cache = self.DeclareCacheEntry(
+            "sample", ValueProducer(allocate=AbstractValue.Make(np.zeros(layout.size)).Clone,
+                                    calc=self._calc_sample),
+            {self.all_input_ports_ticket(), self.time_ticket(), self.xd_ticket()})
+        extended = layout.slices["x_E"].start, layout.slices["J_E"].stop
+        self._extended = slice(*extended)
+        wide = self.DeclareVectorOutputPort("extended_task", extended[1] - extended[0],
+                                            self._calc_extended_task, {self._cache.ticket()})
+        parts = [(name, layout.slices[name].start - extended[0],
+                  layout.slices[name].stop - extended[0]) for name in
+                 ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "null_basis")]
+        DeclareVectorOutputParts(self, wide, parts[:-1])
+        self._pinv = layout.slices["J_E_pinv"]
+        self.DeclareVectorOutputPort("J_E_pinv", n * n, self._calc_pinv, {self._cache.ticket()})
+        DeclareVectorOutputParts(self, wide, parts[-1:])
 
     @property
     def layout(self):
@@ -529,24 +548,31 @@ class EgpmResolver(LeafSystem):
         return self._layout
 
     def _calc_sample(self, context, abstract_value):
+        out = abstract_value.get_mutable_value()
         held = context.get_discrete_state(self._held_index).value()
         t = context.get_time()
         if held[1] != 0.0 and t < held[0] + (1.0 - _SAMPLE_TOL) * self._h:
-            abstract_value.set_value(held)  # hold
+            out[:] = held  # hold
             return
         state = self._state_port.Eval(context)
         zeta, qdot = state[:self._nq], state[self._speed_index]
         qdot_s = self._qs_port.Eval(context).reshape(self.num_tasks, self._n)
-        args = (self._xd_port.Eval(context), self._xdd_port.Eval(context),
-                self._xddd_port.Eval(context))
+        references = self._references_port.Eval(context)
+        m = self._m
+        args = references[:m], references[m:2 * m], references[2 * m:]
         if held[1] == 0.0:
             directions = None
             if self._grad_port.HasValue(context):
                 directions = self._grad_port.Eval(context).reshape(self.num_tasks, self._n)
-            abstract_value.set_value(self._resolution.initial(
-                t, zeta, qdot, *args, qdot_s, directions))
+            out[:] = self._resolution.initial(t, zeta, qdot, *args, qdot_s, directions)
         else:
-            abstract_value.set_value(self._resolution.step(held, t, zeta, qdot, *args, qdot_s))
+            self._resolution.step_into(held, t, zeta, qdot, *args, qdot_s, out)
+
+    def _calc_extended_task(self, context, output):
+        output.set_value(self._cache.Eval(context)[self._extended])
+
+    def _calc_pinv(self, context, output):
+        output.set_value(self._cache.Eval(context)[self._pinv])
 
     def _update(self, context, discrete_state):
         discrete_state.set_value(self._held_index, self._cache.Eval(context))

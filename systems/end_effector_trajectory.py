@@ -16,7 +16,7 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
+from systems.cached_outputs import DeclareVectorOutputParts
 
 
 @dc.dataclass
@@ -45,13 +45,24 @@ def end_effector_path(t, p0=PAPER_START, speed=_SPEC_PATH.speed,
                       amplitude_z=_SPEC_PATH.amplitude_z, rate_z=_SPEC_PATH.rate_z):
     """(p_d, ṗ_d, p̈_d) at time t (s), as the rows of a (3, 3) array (the
     arguments as EndEffectorPath's fields; its values by default)."""
+    out = np.empty(9)
+    end_effector_path_into(t, p0, speed, amplitude_y, rate_y, amplitude_z, rate_z, out)
+    return out.reshape(3, 3)
+
+
+def end_effector_path_into(t, p0, speed, amplitude_y, rate_y, amplitude_z, rate_z, out):
+    """out (9) ← [p_d; ṗ_d; p̈_d] at time t (s) (the arguments as `end_effector_path`'s)."""
     sy, cy = math.sin(rate_y * t), math.cos(rate_y * t)
     sz, cz = math.sin(rate_z * t), math.cos(rate_z * t)
-    return np.array([
-        [p0[0] + speed * t, p0[1] + amplitude_y * sy, p0[2] + amplitude_z * sz],
-        [speed, amplitude_y * rate_y * cy, amplitude_z * rate_z * cz],
-        [0.0, -amplitude_y * rate_y ** 2 * sy, -amplitude_z * rate_z ** 2 * sz],
-    ])
+    out[0] = p0[0] + speed * t
+    out[1] = p0[1] + amplitude_y * sy
+    out[2] = p0[2] + amplitude_z * sz
+    out[3] = speed
+    out[4] = amplitude_y * rate_y * cy
+    out[5] = amplitude_z * rate_z * cz
+    out[6] = 0.0
+    out[7] = -amplitude_y * rate_y ** 2 * sy
+    out[8] = -amplitude_z * rate_z ** 2 * sz
 
 
 class EndEffectorTrajectory(LeafSystem):
@@ -67,9 +78,13 @@ class EndEffectorTrajectory(LeafSystem):
 
         name: EndEffectorTrajectory
         output_ports:
+        - references
         - x_d
         - xdot_d
         - xddot_d
+
+    ``references`` is [p_d; ṗ_d; p̈_d] (9: m, m/s, m/s²); x_d, xdot_d and
+    xddot_d are its parts.
     """
 
     def __init__(self, p0=PAPER_START, speed=_SPEC_PATH.speed,
@@ -81,8 +96,10 @@ class EndEffectorTrajectory(LeafSystem):
             raise ValueError(f"end-effector trajectory: p0 needs 3 entries, got {len(p0)}")
         self._args = (p0, float(speed), float(amplitude_y), float(rate_y), float(amplitude_z),
                       float(rate_z))
-        DeclareCachedOutputs(self, "path", self._calc_path, {self.time_ticket()},
-                             [("x_d", 3, 0), ("xdot_d", 3, 1), ("xddot_d", 3, 2)])
+        references = self.DeclareVectorOutputPort("references", 9, self._calc_references,
+                                                  {self.time_ticket()})
+        DeclareVectorOutputParts(self, references, [("x_d", 0, 3), ("xdot_d", 3, 6),
+                                                    ("xddot_d", 6, 9)])
 
-    def _calc_path(self, context, abstract_value):
-        abstract_value.set_value(end_effector_path(context.get_time(), *self._args))
+    def _calc_references(self, context, output):
+        end_effector_path_into(context.get_time(), *self._args, output.get_mutable_value())

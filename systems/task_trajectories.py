@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
+from systems.cached_outputs import DeclareVectorOutputParts
 
 
 class TaskReferences:
@@ -42,8 +42,12 @@ class TaskReferences:
     def __call__(self, t):
         """(x_d, ẋ_d, ẍ_d) at time t (s)."""
         out = np.empty((3, self.size))
-        circle_and_ramp_references(t, self._offset, self._rate, self._radius, out)
+        self.into(t, out)
         return out
+
+    def into(self, t, out):
+        """out (3, size) ← the rows x_d, ẋ_d, ẍ_d at time t (s)."""
+        circle_and_ramp_references(t, self._offset, self._rate, self._radius, out)
 
 
 @njit(cache=True)
@@ -71,17 +75,24 @@ class TaskTrajectories(LeafSystem):
 
         name: TaskTrajectories
         output_ports:
+        - references
         - x_d
         - xdot_d
         - xddot_d
+
+    ``references`` is [x_d; ẋ_d; ẍ_d] (3 m); x_d, xdot_d and xddot_d are its parts.
     """
 
     def __init__(self, references):
         super().__init__()
         self._references = references
         m = references.size
-        DeclareCachedOutputs(self, "references", self._calc_references, {self.time_ticket()},
-                             [("x_d", m, 0), ("xdot_d", m, 1), ("xddot_d", m, 2)])
+        self._size = m
+        references = self.DeclareVectorOutputPort("references", 3 * m, self._calc_references,
+                                                  {self.time_ticket()})
+        DeclareVectorOutputParts(self, references, [("x_d", 0, m), ("xdot_d", m, 2 * m),
+                                                    ("xddot_d", 2 * m, 3 * m)])
 
-    def _calc_references(self, context, abstract_value):
-        abstract_value.set_value(self._references(context.get_time()))
+    def _calc_references(self, context, output):
+        self._references.into(context.get_time(),
+                              output.get_mutable_value().reshape(3, self._size))

@@ -77,13 +77,17 @@ def make_controller(adapt, scale=0.05, boundary_layer=0.0):
                                     boundary_layer=boundary_layer, **gains)
 
 
+EXTENDED_TASK = ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E")
+
+
 def fixed_inputs(controller):
     context = controller.CreateDefaultContext()
-    values = {"plant_state": rng.normal(size=16), "J_E": rng.normal(size=25)}
-    for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed"):
-        values[name] = rng.normal(size=5)
-    for name, value in values.items():
-        controller.GetInputPort(name).FixValue(context, value)
+    values = {"plant_state": rng.normal(size=16)}
+    for name in EXTENDED_TASK:
+        values[name] = rng.normal(size=25 if name == "J_E" else 5)
+    controller.GetInputPort("plant_state").FixValue(context, values["plant_state"])
+    controller.GetInputPort("extended_task").FixValue(
+        context, np.concatenate([values[name] for name in EXTENDED_TASK]))
     return context, values
 
 
@@ -106,11 +110,13 @@ def test_frozen_weights_do_not_move_and_adaptation_does():
     for adapt in (False, True):
         controller = make_controller(adapt=adapt)
         context, _ = fixed_inputs(controller)
-        w0 = context.get_discrete_state(0).value().copy()
+        w0 = controller.weights(context).copy()
         simulator = Simulator(controller, context)
         simulator.AdvanceTo(0.01)
-        moved = np.abs(context.get_discrete_state(0).value() - w0).max()
+        moved = np.abs(controller.weights(context) - w0).max()
         assert (moved > 0) == adapt
+        # Frozen weights are constants, not state: only ∫r, ĥ_NN, r and τ are.
+        assert context.get_discrete_state(0).size() == (w0.size if adapt else 0) + 15
 
 
 def test_boundary_layer_is_a_saturation():
@@ -124,22 +130,26 @@ def test_a_control_step_is_the_papers_laws_in_order():
     controller = make_controller(adapt=True, boundary_layer=0.05)
     context, v = fixed_inputs(controller)
     integral = rng.normal(size=5)
-    context.SetDiscreteState(1, integral)
+    parts = controller.state_slices
+    loop = context.get_discrete_state(0).value().copy()
+    loop[parts["integral"]] = integral
+    context.SetDiscreteState(0, loop)
     state = controller.EvalUniquePeriodicDiscreteUpdate(context)
+    after = state.get_value(0)
 
-    weights = NetworkWeights.from_flat(context.get_discrete_state(0).value().copy(), 5, 200, 28)
+    weights = NetworkWeights.from_flat(controller.weights(context).copy(), 5, 200, 28)
     r = v["xdot_E"] - (v["xdot_Ed"] - 2.0 * (v["x_E"] - v["x_Ed"]))
     x_in = np.concatenate([v["plant_state"][:8], v["plant_state"][8:][[3, 4, 5, 6, 7]],
                            v["x_Ed"], v["xdot_Ed"], v["xddot_Ed"]])
     h_nn, hidden = network_forward(weights, x_in)
     force = rannc_task_force(h_nn, r, integral, np.full(5, 25.0), np.full(5, 10.0),
                              np.full(5, 10.0), 0.05)
-    np.testing.assert_allclose(state.get_value(2), v["J_E"].reshape(5, 5).T @ force, rtol=1e-12)
-    np.testing.assert_allclose(state.get_value(3), h_nn, rtol=1e-12)
-    np.testing.assert_allclose(state.get_value(4), r, rtol=1e-12)
-    np.testing.assert_allclose(state.get_value(1), integral + 1e-3 * r, rtol=1e-12)
+    np.testing.assert_allclose(state.get_value(1), v["J_E"].reshape(5, 5).T @ force, rtol=1e-12)
+    np.testing.assert_allclose(after[parts["network_output"]], h_nn, rtol=1e-12)
+    np.testing.assert_allclose(after[parts["filtered_error"]], r, rtol=1e-12)
+    np.testing.assert_allclose(after[parts["integral"]], integral + 1e-3 * r, rtol=1e-12)
     adapt_weights(weights, hidden, x_in, r, 0.01, 1e-3)
-    np.testing.assert_allclose(state.get_value(0), weights.flat(), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(after[parts["weights"]], weights.flat(), rtol=1e-12, atol=1e-15)
 
 
 def test_normalised_inputs_layout():

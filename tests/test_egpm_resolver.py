@@ -308,19 +308,18 @@ def test_filtered_xddot_sd_follows_a_ramp_at_steady_state():
 def fix_inputs(resolver, context, q, qd, qdot_s):
     resolver.GetInputPort("plant_state").FixValue(context, np.concatenate([q, qd]))
     x, _ = arm(q)
-    resolver.GetInputPort("x_d").FixValue(context, x)
-    resolver.GetInputPort("xdot_d").FixValue(context, np.zeros(3))
-    resolver.GetInputPort("xddot_d").FixValue(context, np.zeros(3))
+    resolver.GetInputPort("references").FixValue(context, np.concatenate([x, np.zeros(6)]))
     resolver.GetInputPort("self_motion_velocities").FixValue(context, qdot_s.ravel())
 
 
 def test_system_ports_and_zero_order_hold():
     h = 1e-3
     resolver = EgpmResolver(arm, [1, 1], num_positions=5, control_period=h)
-    assert [resolver.get_output_port(i).get_name() for i in range(8)] == [
-        "x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv", "null_basis"]
-    sizes = [resolver.get_output_port(i).size() for i in range(8)]
-    assert sizes == [5, 5, 5, 5, 5, 25, 25, 10]
+    assert [resolver.get_output_port(i).get_name() for i in range(9)] == [
+        "extended_task", "x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv",
+        "null_basis"]
+    sizes = [resolver.get_output_port(i).size() for i in range(9)]
+    assert sizes == [50, 5, 5, 5, 5, 5, 25, 25, 10]
     context = resolver.CreateDefaultContext()
     q, qd = smooth_path(0.0)
     qdot_s = rng.normal(size=(2, 5))
@@ -349,6 +348,11 @@ def test_system_ports_and_zero_order_hold():
     for name in ("x_E", "xdot_E", "x_Ed", "J_E_pinv", "null_basis"):
         np.testing.assert_allclose(resolver.GetOutputPort(name).Eval(context),
                                    expected[layout.slices[name]], atol=1e-14)
+    # extended_task is [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed; J_E], its parts in order.
+    np.testing.assert_array_equal(resolver.GetOutputPort("extended_task").Eval(context),
+                                  np.concatenate([resolver.GetOutputPort(name).Eval(context) for
+                                                  name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed",
+                                                           "xddot_Ed", "J_E")]))
 
 
 def test_system_filters_xddot_sd_with_its_time_constant():
@@ -372,22 +376,21 @@ def test_system_filters_xddot_sd_with_its_time_constant():
     assert np.abs(xdd_Ed[3:] - expected[0.0][3:]).min() > 1.0  # the raw difference differs
 
 
-def test_reduced_speeds_are_indices_of_velocity_vector():
-    # The mobile plant's layout: ζ (8), v (8), q̇ = v[3:8].
+@pytest.mark.parametrize("speeds", [[3, 4, 5, 6, 7], [7, 3, 4, 6, 5]])
+def test_reduced_speeds_are_indices_of_velocity_vector(speeds):
+    # The mobile plant's layout: ζ (8), v (8), q̇ = v[3:8] (a slice); or in another order.
     def kinematics(zeta):
         return arm(zeta[3:])
-    resolver = EgpmResolver(kinematics, [1, 1], num_positions=8,
-                            reduced_speed_indices=[3, 4, 5, 6, 7])
+    resolver = EgpmResolver(kinematics, [1, 1], num_positions=8, reduced_speed_indices=speeds)
     context = resolver.CreateDefaultContext()
     zeta = rng.normal(size=8)
     v = rng.normal(size=8)
     resolver.GetInputPort("plant_state").FixValue(context, np.concatenate([zeta, v]))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        resolver.GetInputPort(name).FixValue(context, np.zeros(3))
+    resolver.GetInputPort("references").FixValue(context, np.zeros(9))
     resolver.GetInputPort("self_motion_velocities").FixValue(context, np.zeros(10))
     J_E = resolver.GetOutputPort("J_E").Eval(context).reshape(5, 5)
     np.testing.assert_allclose(J_E[:3], arm(zeta[3:])[1])
-    np.testing.assert_allclose(resolver.GetOutputPort("xdot_E").Eval(context), J_E @ v[3:],
+    np.testing.assert_allclose(resolver.GetOutputPort("xdot_E").Eval(context), J_E @ v[speeds],
                                atol=1e-14)
 
 
@@ -416,8 +419,7 @@ def test_kinematics_of_wrong_size_refused():
     resolver = EgpmResolver(arm, [1], num_positions=5)  # n − m = 1, but J is 3 × 5
     context = resolver.CreateDefaultContext()
     resolver.GetInputPort("plant_state").FixValue(context, np.zeros(10))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        resolver.GetInputPort(name).FixValue(context, np.zeros(4))
+    resolver.GetInputPort("references").FixValue(context, np.zeros(12))
     resolver.GetInputPort("self_motion_velocities").FixValue(context, np.zeros(5))
     with pytest.raises(ValueError, match=r"kinematics returned x \(3,\) and J \(3, 5\)"):
         resolver.GetOutputPort("x_E").Eval(context)
@@ -473,8 +475,7 @@ def closed_loop_run(duration=2.0, h=1e-3):
                     planner.GetInputPort("objective_gradients"))
     builder.Connect(controller.get_output_port(), planner.GetInputPort("joint_speeds"))
     builder.Connect(state.get_output_port(), resolver.GetInputPort("plant_state"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
+    builder.Connect(trajectory.GetOutputPort("references"), resolver.GetInputPort("references"))
     builder.Connect(planner.GetOutputPort("self_motion_velocities"),
                     resolver.GetInputPort("self_motion_velocities"))
     builder.Connect(secondary.GetOutputPort("objective_gradients"),

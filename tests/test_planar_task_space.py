@@ -162,8 +162,7 @@ def test_the_dls_controller_sizes_its_ports_from_the_model_and_refuses_a_non_mod
     assert "\n" not in str(info.value)
 
 
-RANNC_INPUTS = {"plant_state": 8, "x_E": 4, "xdot_E": 4, "x_Ed": 4, "xdot_Ed": 4, "xddot_Ed": 4,
-                "J_E": 16}
+RANNC_INPUTS = {"plant_state": 8, "extended_task": 5 * 4 + 16}
 
 
 @pytest.mark.parametrize("name, roles, names", [
@@ -186,8 +185,9 @@ def test_the_role_sizes_are_those_of_the_shipped_systems(name, roles, names):
 @pytest.mark.parametrize("name, controller, message", [
     ("planar_egpm_fuzzy_nn", Ports(RANNC_INPUTS, {"actuation": 5}),
      "controller: output port 'actuation' has size 5, expected 4"),
-    ("planar_egpm_fuzzy_nn", Ports({**RANNC_INPUTS, "J_E": 25}, {"actuation": 4}),
-     "controller: input port 'J_E' has size 25, expected 16"),
+    ("planar_egpm_fuzzy_nn", Ports({**RANNC_INPUTS, "extended_task": 5 * 4 + 25},
+                                   {"actuation": 4}),
+     "controller: input port 'extended_task' has size 45, expected 36"),
     ("planar_dls_gpm", Ports({"plant_state": 8, "x_d": 3, "xdot_d": 2, "xddot_d": 2,
                               "objective_gradient": 4}, {"actuation": 4}),
      "controller: input port 'x_d' has size 3, expected 2"),
