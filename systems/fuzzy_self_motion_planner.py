@@ -65,7 +65,6 @@ import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
 
-from systems.cached_outputs import DeclareCachedOutputs
 
 DISTRIBUTIONS = ("gradient", "per_joint")  # readings of Eq. 18 (module doc)
 INPUT_SETS = ("ZE", "VS", "QS", "SM", "NS")
@@ -84,11 +83,17 @@ def rule_activations(u):
     """Firing strength μ_l(u_i) of the five rules for each task (n_s, 5):
     triangle memberships of the input sets, u clipped to [0, 1]."""
     mu = np.empty((u.shape[0], INPUT_CENTRES.shape[0]))
+    rule_activations_into(u, mu)
+    return mu
+
+
+@njit(cache=True)
+def rule_activations_into(u, mu):
+    """`rule_activations`, written into mu (n_s, 5)."""
     for i in range(u.shape[0]):
         ui = min(max(u[i], 0.0), 1.0)
         for l in range(INPUT_CENTRES.shape[0]):
             mu[i, l] = max(1.0 - abs(ui - INPUT_CENTRES[l]) / INPUT_HALF_WIDTH, 0.0)
-    return mu
 
 
 @njit(cache=True)
@@ -110,12 +115,23 @@ def plan_self_motion(u, gradients, qdot, qdot_min, qdot_max, weights, along_grad
         mu (n_s, 5): rule activations.
     """
     n_s, n = gradients.shape
-    mu = rule_activations(u)
+    k = np.empty((n_s, n))
+    qdot_s = np.empty((n_s, n))
+    mu = np.empty((n_s, INPUT_CENTRES.shape[0]))
+    plan_self_motion_into(u, gradients, qdot, qdot_min, qdot_max, weights, along_gradient, k,
+                          qdot_s, mu)
+    return k, qdot_s, mu
+
+
+@njit(cache=True)
+def plan_self_motion_into(u, gradients, qdot, qdot_min, qdot_max, weights, along_gradient, k,
+                          qdot_s, mu):
+    """`plan_self_motion`, written into k, qdot_s (n_s, n) and mu (n_s, 5)."""
+    n_s, n = gradients.shape
+    rule_activations_into(u, mu)
     total = 0.0
     for i in range(n_s):
         total += weights[i]
-    k = np.zeros((n_s, n))
-    qdot_s = np.zeros((n_s, n))
     headroom = np.empty(n)  # (a_si/Σa) headroom_ij of task i
     k_max = np.empty(n)  # k_sijM of task i
     for i in range(n_s):
@@ -149,7 +165,10 @@ def plan_self_motion(u, gradients, qdot, qdot_min, qdot_max, weights, along_grad
             for j in range(n):
                 k[i, j] = fraction * k_max[binding]
                 qdot_s[i, j] = scale * (gradients[i, j] / abs(gradients[i, binding]))
-    return k, qdot_s, mu
+        else:
+            for j in range(n):
+                k[i, j] = 0.0
+                qdot_s[i, j] = 0.0
 
 
 class FuzzySelfMotionPlanner(LeafSystem):
@@ -181,7 +200,7 @@ class FuzzySelfMotionPlanner(LeafSystem):
     ``self_motion_velocities`` q̇_si, both row-major (n_s n);
     ``rule_activations`` the firing strengths of the rules ZE→VB, VS→BG,
     QS→ME, SM→SM, NS→ZE per task, row-major (n_s 5). The outputs are direct
-    feedthrough (no state).
+    feedthrough (no state), each computed when read.
     """
 
     def __init__(self, weights, qdot_min, qdot_max, distribution="per_joint"):
@@ -196,18 +215,27 @@ class FuzzySelfMotionPlanner(LeafSystem):
         self._u_port = self.DeclareVectorInputPort("safety_margins", n_s)
         self._grad_port = self.DeclareVectorInputPort("objective_gradients", n_s * n)
         self._qdot_port = self.DeclareVectorInputPort("joint_speeds", n)
-        DeclareCachedOutputs(self, "plan", self._calc_plan, {self.all_input_ports_ticket()},
-                             [("self_motion_gains", n_s * n, 0),
-                              ("self_motion_velocities", n_s * n, 1),
-                              ("rule_activations", n_s * 5, 2)])
+        # Each port computes the plan into its output (the other two parts into
+        # scratch): the resolver reads q̇_s every step, the others are logged.
+        self._scratch = (np.empty((n_s, n)), np.empty((n_s, n)), np.empty((n_s, 5)))
+        inputs = {self.all_input_ports_ticket()}
+        for part, (name, size) in enumerate((("self_motion_gains", n_s * n),
+                                             ("self_motion_velocities", n_s * n),
+                                             ("rule_activations", n_s * 5))):
+            self.DeclareVectorOutputPort(name, size, self._plan_into(part), inputs)
 
-    def _calc_plan(self, context, abstract_value):
-        n_s, n = self.num_tasks, self.num_joints
-        k, qdot_s, mu = plan_self_motion(
-            self._u_port.Eval(context), self._grad_port.Eval(context).reshape(n_s, n),
-            self._qdot_port.Eval(context), self._qdot_min, self._qdot_max, self._weights,
-            self._along_gradient)
-        abstract_value.set_value((k.ravel(), qdot_s.ravel(), mu.ravel()))
+    def _plan_into(self, part):
+        shape = self._scratch[part].shape
+
+        def calc(context, output):
+            outputs = list(self._scratch)
+            outputs[part] = output.get_mutable_value().reshape(shape)
+            plan_self_motion_into(
+                self._u_port.Eval(context),
+                self._grad_port.Eval(context).reshape(self.num_tasks, self.num_joints),
+                self._qdot_port.Eval(context), self._qdot_min, self._qdot_max, self._weights,
+                self._along_gradient, *outputs)
+        return calc
 
 
 def _validated(weights, qdot_min, qdot_max):
