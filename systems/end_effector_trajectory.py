@@ -14,6 +14,7 @@ import dataclasses as dc
 import math
 
 import numpy as np
+from numba import njit
 from pydrake.systems.framework import LeafSystem
 
 from systems.cached_outputs import DeclareVectorOutputParts
@@ -46,12 +47,16 @@ def end_effector_path(t, p0=PAPER_START, speed=_SPEC_PATH.speed,
     """(p_d, ṗ_d, p̈_d) at time t (s), as the rows of a (3, 3) array (the
     arguments as EndEffectorPath's fields; its values by default)."""
     out = np.empty(9)
-    end_effector_path_into(t, p0, speed, amplitude_y, rate_y, amplitude_z, rate_z, out)
+    end_effector_path_into(float(t), np.asarray(p0, dtype=float), float(speed),
+                           float(amplitude_y), float(rate_y), float(amplitude_z), float(rate_z),
+                           out)
     return out.reshape(3, 3)
 
 
+@njit(cache=True)
 def end_effector_path_into(t, p0, speed, amplitude_y, rate_y, amplitude_z, rate_z, out):
-    """out (9) ← [p_d; ṗ_d; p̈_d] at time t (s) (the arguments as `end_effector_path`'s)."""
+    """out (9) ← [p_d; ṗ_d; p̈_d] at time t (s) (the arguments as `end_effector_path`'s,
+    p0 an array)."""
     sy, cy = math.sin(rate_y * t), math.cos(rate_y * t)
     sz, cz = math.sin(rate_z * t), math.cos(rate_z * t)
     out[0] = p0[0] + speed * t
@@ -91,7 +96,7 @@ class EndEffectorTrajectory(LeafSystem):
                  amplitude_y=_SPEC_PATH.amplitude_y, rate_y=_SPEC_PATH.rate_y,
                  amplitude_z=_SPEC_PATH.amplitude_z, rate_z=_SPEC_PATH.rate_z):
         super().__init__()
-        p0 = tuple(float(c) for c in p0)
+        p0 = np.array([float(c) for c in p0])
         if len(p0) != 3:
             raise ValueError(f"end-effector trajectory: p0 needs 3 entries, got {len(p0)}")
         self._args = (p0, float(speed), float(amplitude_y), float(rate_y), float(amplitude_z),

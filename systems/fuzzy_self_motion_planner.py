@@ -226,15 +226,14 @@ class FuzzySelfMotionPlanner(LeafSystem):
 
     def _plan_into(self, part):
         shape = self._scratch[part].shape
+        before, after = self._scratch[:part], self._scratch[part + 1:]
+        grad_shape = (self.num_tasks, self.num_joints)
 
         def calc(context, output):
-            outputs = list(self._scratch)
-            outputs[part] = output.get_mutable_value().reshape(shape)
             plan_self_motion_into(
-                self._u_port.Eval(context),
-                self._grad_port.Eval(context).reshape(self.num_tasks, self.num_joints),
+                self._u_port.Eval(context), self._grad_port.Eval(context).reshape(grad_shape),
                 self._qdot_port.Eval(context), self._qdot_min, self._qdot_max, self._weights,
-                self._along_gradient, *outputs)
+                self._along_gradient, *before, output.get_mutable_value().reshape(shape), *after)
         return calc
 
 

@@ -48,3 +48,15 @@ def test_system_outputs_follow_time_and_arguments():
 def test_bad_start_refused():
     with pytest.raises(ValueError, match="p0 needs 3 entries, got 2"):
         EndEffectorTrajectory(p0=(0.95, 0.6))
+
+
+def test_compiled_path_is_the_formula_to_the_bit():
+    """end_effector_path (compiled) against the module doc's formula in plain Python."""
+    p0, v, a_y, w_y, a_z, w_z = (0.95, 0.0, 0.60), 0.25, 1.0, math.pi / 10, 0.15, math.pi / 5
+    for t in np.linspace(0.0, 20.0, 997):
+        t = float(t)
+        sy, sz = math.sin(w_y * t), math.sin(w_z * t)
+        expected = [[p0[0] + v * t, p0[1] + a_y * sy, p0[2] + a_z * sz],
+                    [v, a_y * w_y * math.cos(w_y * t), a_z * w_z * math.cos(w_z * t)],
+                    [0.0, -a_y * w_y ** 2 * sy, -a_z * w_z ** 2 * sz]]
+        np.testing.assert_array_equal(end_effector_path(t), expected)
