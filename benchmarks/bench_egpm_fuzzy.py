@@ -141,14 +141,14 @@ def time_kernels(n, n_s, steps):
     lo, hi, a = -2.0 * np.ones(n), 2.0 * np.ones(n), np.full(n_s, 1.0 / n_s)
     resolution = EgpmResolution(case.kinematics, case.sizes, case.h)
     qs = np.zeros((n_s, n))
-    held = resolution.initial(0.0, case.q[0], case.qd[0], case.x_d, case.zeros, case.zeros, qs)
+    references = np.concatenate([case.x_d, case.zeros, case.zeros])
+    held = resolution.initial(0.0, case.q[0], case.qd[0], references, qs)
     plan, step, kin = [], [], []
     for k in range(1, steps + 1):
         t0 = time.perf_counter()
         _, qs, _ = plan_self_motion(case.u[k], case.G[k].reshape(n_s, n), case.qd[k], lo, hi, a)
         t1 = time.perf_counter()
-        held = resolution.step(held, k * case.h, case.q[k], case.qd[k], case.x_d, case.zeros,
-                               case.zeros, qs)
+        held = resolution.step(held, k * case.h, case.q[k], case.qd[k], references, qs)
         t2 = time.perf_counter()
         case.kinematics(case.q[k])
         t3 = time.perf_counter()

@@ -116,7 +116,7 @@ def mobile_cases():
         parts["J_E"][:m], parts["J_E"][m:] = J, np.linalg.svd(J)[2][m:]
         J_next = J + 1e-3 * rng.normal(size=(m, n))
         return (egpm_resolver.egpm_step,
-                (held, 1e-3, rng.normal(size=m), J_next, *rng.normal(size=(3, m)),
+                (held, 1e-3, rng.normal(size=m), J_next, rng.normal(size=3 * m),
                  rng.normal(size=n), rng.normal(size=(n_s, n)), np.array([0, 1, 2]), 1e-3, 0.0,
                  True, np.empty_like(held)), None)
 

@@ -359,7 +359,8 @@ class AdaptiveNeuralController(LeafSystem):
         initial = NetworkWeights.random(n, num_hidden, num_inputs, weight_scale, seed).flat()
         W = initial.size if self._adapt else 0
         self._frozen_weights = None if self._adapt else initial
-        self.state_slices = {"integral": slice(W, W + n), "network_output": slice(W + n, W + 2 * n),
+        self.state_slices = {"integral": slice(W, W + n),
+                             "network_output": slice(W + n, W + 2 * n),
                              "filtered_error": slice(W + 2 * n, W + 3 * n)}
         if self._adapt:
             self.state_slices["weights"] = slice(0, W)

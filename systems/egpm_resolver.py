@@ -271,7 +271,7 @@ def transport_null_basis(J, Z_prev, Z, J_pinv):
 
 
 @njit(cache=True)
-def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, T_f, aligned, out):
+def egpm_step(prev, t, x, J, references, qdot, qdot_s, offsets, h, T_f, aligned, out):
     """One control step: null basis (aligned to the previous one, or raw),
     J_E, J_E^†, x_E, ẋ_E and the desired x_Ed, ẋ_Ed, ẍ_Ed, written into out.
 
@@ -279,7 +279,7 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, T_f, al
         prev: the previous step's held vector (`HeldLayout`), initialised.
         t: time of this sample (s).
         x, J: task value (m,) and Jacobian (m, n) at this sample.
-        x_d, xd_d, xdd_d: desired main task (m,).
+        references: desired main task [x_d; ẋ_d; ẍ_d] (3 m).
         qdot: reduced speeds q̇ (n,).
         qdot_s: self-motion velocities q̇_si (n_s, n).
         offsets: block row offsets in the null basis (n_s + 1,).
@@ -314,9 +314,9 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, T_f, al
             v += J[a, b] * qdot[b]
         out[x_E + a] = x[a]
         out[xd_E + a] = v
-        out[x_Ed + a] = x_d[a]
-        out[xd_Ed + a] = xd_d[a]
-        out[xdd_Ed + a] = xdd_d[a]
+        out[x_Ed + a] = references[a]
+        out[xd_Ed + a] = references[m + a]
+        out[xdd_Ed + a] = references[2 * m + a]
     for i in range(offsets.shape[0] - 1):
         for r in range(offsets[i], offsets[i + 1]):
             vs = 0.0  # ẋ_s = J_si q̇
@@ -332,9 +332,8 @@ def egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, offsets, h, T_f, al
             out[xdd_Ed + k] = keep * prev[xdd_Ed + k] + gain * ((vd - prev[xd_Ed + k]) / h)
 
 
-def egpm_initial(t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, block_sizes, aligned,
-                 directions=None):
-    """The held vector at the first sample: the null basis from
+def egpm_initial(t, x, J, references, qdot, qdot_s, block_sizes, aligned, directions=None):
+    """The held vector at the first sample (references [x_d; ẋ_d; ẍ_d]): the null basis from
     `deterministic_null_basis` (aligned mode; directions default to the q̇_si)
     or the raw SVD, x_s = x_sd = 0, ẍ_sd = 0."""
     m, n = J.shape
@@ -350,9 +349,9 @@ def egpm_initial(t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, block_sizes, aligned,
     v = layout.unpack(out)
     v["J_E"][:m], v["J_E"][m:] = J, Z
     v["J_E_pinv"][:, :m], v["J_E_pinv"][:, m:] = J_pinv, Z.T
-    v["x_E"][:m], v["x_Ed"][:m] = x, x_d
+    v["x_E"][:m], v["x_Ed"][:m] = x, references[:m]
     v["xdot_E"][:] = v["J_E"] @ qdot
-    v["xdot_Ed"][:m], v["xddot_Ed"][:m] = xd_d, xdd_d
+    v["xdot_Ed"][:m], v["xddot_Ed"][:m] = references[m:2 * m], references[2 * m:]
     v["xdot_Ed"][m:] = np.concatenate([B @ qdot_s[i] for i, B in
                                        enumerate(split_blocks(Z, block_sizes))])
     return out
@@ -409,22 +408,22 @@ class EgpmResolution:
                              f"n − m = Σ block sizes = {self._offsets[-1]})")
         return x, J
 
-    def initial(self, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s, directions=None):
+    def initial(self, t, zeta, qdot, references, qdot_s, directions=None):
         """Held vector of the first sample (see `egpm_initial`)."""
         x, J = self._evaluate(zeta, qdot.shape[0])
-        return egpm_initial(t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, self.block_sizes,
+        return egpm_initial(t, x, J, references, qdot, qdot_s, self.block_sizes,
                             self._aligned, directions)
 
-    def step(self, prev, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s):
+    def step(self, prev, t, zeta, qdot, references, qdot_s):
         """Held vector of the next sample, from the previous one."""
         out = np.empty(prev.shape[0])
-        self.step_into(prev, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s, out)
+        self.step_into(prev, t, zeta, qdot, references, qdot_s, out)
         return out
 
-    def step_into(self, prev, t, zeta, qdot, x_d, xd_d, xdd_d, qdot_s, out):
+    def step_into(self, prev, t, zeta, qdot, references, qdot_s, out):
         """`step`, written into out (the held vector's size; not prev)."""
         x, J = self._evaluate(zeta, qdot.shape[0])
-        egpm_step(prev, t, x, J, x_d, xd_d, xdd_d, qdot, qdot_s, self._offsets, self._h,
+        egpm_step(prev, t, x, J, references, qdot, qdot_s, self._offsets, self._h,
                   self._T_f, self._aligned, out)
 
 
@@ -558,15 +557,13 @@ class EgpmResolver(LeafSystem):
         zeta, qdot = state[:self._nq], state[self._speed_index]
         qdot_s = self._qs_port.Eval(context).reshape(self.num_tasks, self._n)
         references = self._references_port.Eval(context)
-        m = self._m
-        args = references[:m], references[m:2 * m], references[2 * m:]
         if held[1] == 0.0:
             directions = None
             if self._grad_port.HasValue(context):
                 directions = self._grad_port.Eval(context).reshape(self.num_tasks, self._n)
-            out[:] = self._resolution.initial(t, zeta, qdot, *args, qdot_s, directions)
+            out[:] = self._resolution.initial(t, zeta, qdot, references, qdot_s, directions)
         else:
-            self._resolution.step_into(held, t, zeta, qdot, *args, qdot_s, out)
+            self._resolution.step_into(held, t, zeta, qdot, references, qdot_s, out)
 
     def _calc_extended_task(self, context, output):
         output.set_value(self._cache.Eval(context)[self._extended])

@@ -76,7 +76,7 @@ def test_extended_jacobian_inverse_from_kernel(m, n, sizes):
         prev[1] = 1.0
         for aligned in (True, False):
             out = np.empty(layout.size)
-            egpm_step(prev, 0.0, np.zeros(m), J, *np.zeros((3, m)), rng.normal(size=n),
+            egpm_step(prev, 0.0, np.zeros(m), J, np.zeros(3 * m), rng.normal(size=n),
                       rng.normal(size=(len(sizes), n)), offsets, 1e-3, 0.0, aligned, out)
             v = layout.unpack(out)
             residual = np.abs(v["J_E"] @ v["J_E_pinv"] - np.eye(n)).max()
@@ -142,7 +142,7 @@ def test_kernel_transport_equals_procrustes_on_svd_basis():
             prev[layout.slices["J_E"]] = np.vstack([J, Z_prev]).ravel()
             J_new = J + scale * rng.normal(size=J.shape)
             out = np.empty(layout.size)
-            egpm_step(prev, 0.0, np.zeros(m), J_new, *np.zeros((3, m)), np.zeros(n),
+            egpm_step(prev, 0.0, np.zeros(m), J_new, np.zeros(3 * m), np.zeros(n),
                       np.zeros((len(sizes), n)), offsets, 1e-3, 0.0, True, out)
             expected = procrustes_align(np.vstack(svd_null_blocks(J_new, sizes)), Z_prev)
             np.testing.assert_allclose(layout.unpack(out)["null_basis"], expected, atol=1e-12)
@@ -159,7 +159,7 @@ def test_transport_falls_back_when_null_space_turns_away():
     prev[1] = 1.0
     prev[layout.slices["J_E"]] = np.vstack([J, Z_prev]).ravel()
     out = np.empty(layout.size)
-    egpm_step(prev, 0.0, np.zeros(3), J, *np.zeros((3, 3)), np.zeros(5), np.zeros((2, 5)),
+    egpm_step(prev, 0.0, np.zeros(3), J, np.zeros(9), np.zeros(5), np.zeros((2, 5)),
               np.array([0, 1, 2]), 1e-3, 0.0, True, out)
     check_eq8(J, split_blocks(layout.unpack(out)["null_basis"], [1, 1]))
 
@@ -178,12 +178,11 @@ def run_path(continuity, h, duration=5.0):
                                  [0.1, np.cos(2 * t), 0.4, 0.0, -0.2]])
     q, qd = smooth_path(0.0)
     x, _ = arm(q)
-    held = [resolution.initial(0.0, q, qd, x, np.zeros(3), np.zeros(3), qdot_s(0.0))]
+    held = [resolution.initial(0.0, q, qd, np.concatenate([x, np.zeros(6)]), qdot_s(0.0))]
     for k in range(1, int(round(duration / h)) + 1):
         t = k * h
         q, qd = smooth_path(t)
-        held.append(resolution.step(held[-1], t, q, qd, np.zeros(3), np.zeros(3),
-                                    np.zeros(3), qdot_s(t)))
+        held.append(resolution.step(held[-1], t, q, qd, np.zeros(9), qdot_s(t)))
     layout = HeldLayout(5, 3)
     held = np.array(held)
     Z = held[:, layout.slices["null_basis"]].reshape(-1, 2, 5)
@@ -267,11 +266,11 @@ def fixed_arm_run(T_f, h, xdot_sd, num_steps):
     Z = deterministic_null_basis(J, [1, 1])
     resolution = EgpmResolution(lambda zeta: (x, J), [1, 1], h,
                                 xddot_sd_filter_time_constant=T_f)
-    zeros = np.zeros(3)
-    held = [resolution.initial(0.0, q, np.zeros(5), x, zeros, zeros, xdot_sd(0.0)[:, None] * Z,
+    references = np.concatenate([x, np.zeros(6)])
+    held = [resolution.initial(0.0, q, np.zeros(5), references, xdot_sd(0.0)[:, None] * Z,
                                directions=Z)]
     for k in range(1, num_steps + 1):
-        held.append(resolution.step(held[-1], k * h, q, np.zeros(5), x, zeros, zeros,
+        held.append(resolution.step(held[-1], k * h, q, np.zeros(5), references,
                                     xdot_sd(k * h)[:, None] * Z))
     held = np.array(held)
     layout = HeldLayout(5, 3)
@@ -342,8 +341,8 @@ def test_system_ports_and_zero_order_hold():
                                   held[HeldLayout(5, 3).slices["x_E"]])
     # ... and at the next sample time the outputs are that sample, before the update.
     context.SetTime(3 * h)
-    expected = EgpmResolution(arm, [1, 1], h).step(held, 3 * h, q2, qd2, arm(q2)[0],
-                                                   np.zeros(3), np.zeros(3), qdot_s)
+    expected = EgpmResolution(arm, [1, 1], h).step(
+        held, 3 * h, q2, qd2, np.concatenate([arm(q2)[0], np.zeros(6)]), qdot_s)
     layout = HeldLayout(5, 3)
     for name in ("x_E", "xdot_E", "x_Ed", "J_E_pinv", "null_basis"):
         np.testing.assert_allclose(resolver.GetOutputPort(name).Eval(context),
@@ -369,7 +368,7 @@ def test_system_filters_xddot_sd_with_its_time_constant():
     context.SetTime(3 * h)
     slice_ = HeldLayout(5, 3).slices["xddot_Ed"]
     expected = {T: EgpmResolution(arm, [1, 1], h, xddot_sd_filter_time_constant=T).step(
-        held, 3 * h, q, qd, arm(q)[0], np.zeros(3), np.zeros(3), qdot_s)[slice_]
+        held, 3 * h, q, qd, np.concatenate([arm(q)[0], np.zeros(6)]), qdot_s)[slice_]
         for T in (0.0, T_f)}
     xdd_Ed = resolver.GetOutputPort("xddot_Ed").Eval(context)
     np.testing.assert_array_equal(xdd_Ed, expected[T_f])
