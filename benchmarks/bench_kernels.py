@@ -117,7 +117,7 @@ def mobile_cases():
         parts["J_E"][:m], parts["J_E"][m:] = J, np.linalg.svd(J)[2][m:]
         J_next = J + 1e-3 * rng.normal(size=(m, n))
         return (egpm_resolver.egpm_step,
-                (held, 1e-3, rng.normal(size=m), J_next, *rng.normal(size=(3, m)),
+                (held, 1e-3, rng.normal(size=m), J_next, rng.normal(size=3 * m),
                  rng.normal(size=n), rng.normal(size=(n_s, n)), np.array([0, 1, 2]), 1e-3, 0.0,
                  True, np.empty_like(held)), None)
 
@@ -126,8 +126,8 @@ def mobile_cases():
         weights = rannc.NetworkWeights.random(n, 200, inputs.size, 0.05, 0).flat()
         return (rannc.rannc_step,
                 (weights, rng.normal(size=16), inputs.source, inputs.scale,
-                 *rng.normal(size=(5, n)), rng.normal(size=n * n), *np.ones((4, n)), np.eye(n),
-                 1e-3, 1e-6, 0.05, True, *np.zeros((4, n)), np.empty((n, 200)),
+                 rng.normal(size=5 * n + n * n), np.ones((4, n)), np.eye(n),
+                 1e-3, 1e-6, 0.05, True, np.zeros(3 * n), np.zeros(n), np.empty((n, 200)),
                  np.empty(inputs.size)), None)
 
     def wheels():

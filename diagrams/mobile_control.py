@@ -277,14 +277,13 @@ def role_sizes(scenario):
     """The symbols of diagrams.roles.MOBILE_ROLES (DLS_GPM_ROLES,
     MOBILE_MULTIPRIORITY_ROLES) for this scenario: nx plant state entries, n
     reduced speeds, m end-effector rows, n_s secondary objectives, n_c
-    support forces; with !MultiPriority, k = m + n_s task rows, p base
-    parameters and r = 2 n + k + m n resolution entries."""
+    support forces; with !MultiPriority, k = m + n_s task rows and p base
+    parameters."""
     sizes = {"nx": 2 * NUM_POSITIONS, "n": NUM_REDUCED, "m": 3,
              "n_s": len(scenario.objectives), "n_c": 3}
     if isinstance(scenario.controller, MultiPriority):
         sizes["k"] = sizes["m"] + sizes["n_s"]
         sizes["p"] = MakeMobileRegressor(scenario.robot.parameters())[0].num_parameters
-        sizes["r"] = 2 * sizes["n"] + sizes["k"] + sizes["m"] * sizes["n"]
     return sizes
 
 

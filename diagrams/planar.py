@@ -306,13 +306,11 @@ def task_model(tasks, lengths):
 
 def role_sizes(scenario):
     """The symbols of diagrams.roles.PLANAR_ROLES for this scenario: n joints,
-    m main-task rows, k task rows in all, p model parameters, r = 2 n + k + m n
-    resolution entries."""
+    m main-task rows, k task rows in all, p model parameters."""
     n = scenario.arm.num_links
     dims = [t.dim for t in scenario.tasks]
     return {"n": n, "m": dims[0], "k": sum(dims),
-            "p": num_parameters(scenario.controller.regressor, n),
-            "r": 2 * n + sum(dims) + dims[0] * n}
+            "p": num_parameters(scenario.controller.regressor, n)}
 
 
 def AddPlanarPlant(builder, scenario, with_scene_graph=False):

@@ -6,18 +6,16 @@ diagrams.planar_task_space.BuildPlanarTaskSpaceDiagram) takes, beside the
 scenario, an optional system for each role; `check_role` refuses one whose
 ports do not fit, with one line naming the role, the port and the size.
 
-Sizes are products of the robot's and scenario's symbols (`role_sizes` of
-each builder):
+Sizes are sums of products of the robot's and scenario's symbols
+(`role_sizes` of each builder):
 
 - planar arm: n joints (4 for the paper's arm; `arm.num_links`), m rows of
   the main task, k task rows in all, p model parameters (5 n − 2 = 18 with
-  the paper's regressor, 4 n − 2 with the tree's: diagrams.planar.num_parameters),
-  r = 2 n + k + m n entries of the resolver's `resolution` [q̇_r; q̈_r; x − x_d;
-  J_1] (systems.multipriority_resolver.resolution_layout);
+  the paper's regressor, 4 n − 2 with the tree's: diagrams.planar.num_parameters);
 - mobile manipulator: nx = 2 nζ plant state entries (16), n reduced speeds
   (5), m end-effector rows (3), n_s secondary objectives (n − m = 2),
   n_c support forces (3); with controller !MultiPriority also k = m + n_s
-  task rows, p base parameters of the reduced dynamics and r = 2 n + k + m n;
+  task rows and p base parameters of the reduced dynamics;
 - planar arm under seed 000's methods: the mobile symbols with nx = 2 n,
   m = 2, n_s = n − 2 (n_c = 3, the objectives' unconnected support_forces).
 
@@ -40,7 +38,8 @@ class RoleError(ValueError):
 @dc.dataclass(frozen=True)
 class Role:
     """The ports a role's system must have: (name, size) pairs, the size a
-    product of symbols and integers written with "·" (e.g. "m·n", "2·n")."""
+    sum of products of symbols and integers written with "+" and "·" (e.g.
+    "m·n", "2·n", "5·n+n·n")."""
 
     name: str
     # What the system does, one line for the README's table.
@@ -52,11 +51,14 @@ class Role:
 
 
 def port_size(size, sizes):
-    """The number of entries of a size written as in Role ("m·n") for the
-    symbols in `sizes` (dict symbol → int)."""
-    total = 1
-    for factor in size.split("·"):
-        total *= int(factor) if factor.isdigit() else sizes[factor]
+    """The number of entries of a size written as in Role ("m·n", "5·n+n·n")
+    for the symbols in `sizes` (dict symbol → int)."""
+    total = 0
+    for term in size.split("+"):
+        product = 1
+        for factor in term.split("·"):
+            product *= int(factor) if factor.isdigit() else sizes[factor]
+        total += product
     return total
 
 
@@ -103,7 +105,8 @@ def _check_size(role, kind, port, expected):
 
 
 _TASK_REFERENCES = (("references", "3·k"),)  # [x_d; ẋ_d; ẍ_d], stacked tasks
-_RESOLUTION = (("resolution", "r"),)  # [q̇_r; q̈_r; x − x_d; J_1 row-major]
+# [q̇_r; q̈_r; x − x_d; J_1 row-major] (systems.multipriority_resolver.resolution_layout)
+_RESOLUTION = (("resolution", "2·n+k+m·n"),)
 _RESOLVED = (("qdot_r", "n"), ("qddot_r", "n"), ("task_error", "k"))  # parts, logged
 
 # The planar arm's diagram (diagrams.planar.BuildPlanarDiagram).
@@ -122,7 +125,6 @@ PLANAR_ROLES = {role.name: role for role in (
 
 _PATH = (("x_d", "m"), ("xdot_d", "m"), ("xddot_d", "m"))
 _PATH_REFERENCES = (("references", "3·m"),)
-_EXTENDED = tuple((name, "n") for name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed"))
 _MOBILE_COMMON = (
     Role("trajectory", "desired end-effector path [p_d; ṗ_d; p̈_d] (m, m/s, m/s²) and its parts",
          outputs=(*_PATH_REFERENCES, *_PATH)),
@@ -133,6 +135,10 @@ _MOBILE_COMMON = (
 )
 
 # The mobile manipulator's diagram with controller: !Rannc (EGPM + planner + RANNC).
+# The resolver reads the trajectory's references, the controller the resolver's
+# extended_task; x_d, ẋ_d (the task error), x_E, x_Ed (logged) and J_E (the loop
+# margin check) are read by the builder.
+_EXTENDED_TASK = (("extended_task", "5·n+n·n"),)
 MOBILE_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("planner", "self-motion velocities q̇_s, one row of n per objective (rad/s)",
@@ -140,13 +146,13 @@ MOBILE_ROLES = {role.name: role for role in (
                  ("joint_speeds", "n")),
          outputs=(("self_motion_velocities", "n_s·n"),),
          optional_outputs=(("rule_activations", "5·n_s"),)),
-    Role("resolver", "extended task x_E, its desired motion and J_E (row-major)",
-         inputs=(("plant_state", "nx"), *_PATH, ("self_motion_velocities", "n_s·n"),
-                 ("objective_gradients", "n_s·n")),
-         outputs=(*_EXTENDED, ("J_E", "n·n")),
+    Role("resolver", "extended task [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed; J_E] (J_E row-major)",
+         inputs=(("plant_state", "nx"), ("references", "3·m"),
+                 ("self_motion_velocities", "n_s·n"), ("objective_gradients", "n_s·n")),
+         outputs=(*_EXTENDED_TASK, ("x_E", "n"), ("x_Ed", "n"), ("J_E", "n·n")),
          optional_outputs=(("null_basis", "n_s·n"),)),
     Role("controller", "wheel and arm torques (N m)",
-         inputs=(("plant_state", "nx"), *_EXTENDED, ("J_E", "n·n")),
+         inputs=(("plant_state", "nx"), *_EXTENDED_TASK),
          outputs=(("actuation", "n"),),
          optional_outputs=(("network_output", "n"),)),
 )}

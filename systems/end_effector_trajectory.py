@@ -14,6 +14,7 @@ import dataclasses as dc
 import math
 
 import numpy as np
+from numba import njit
 from pydrake.systems.framework import LeafSystem
 
 from systems.cached_outputs import DeclareVectorOutputParts
@@ -45,13 +46,28 @@ def end_effector_path(t, p0=PAPER_START, speed=_SPEC_PATH.speed,
                       amplitude_z=_SPEC_PATH.amplitude_z, rate_z=_SPEC_PATH.rate_z):
     """(p_d, ṗ_d, p̈_d) at time t (s), as the rows of a (3, 3) array (the
     arguments as EndEffectorPath's fields; its values by default)."""
+    out = np.empty(9)
+    end_effector_path_into(float(t), np.asarray(p0, dtype=float), float(speed),
+                           float(amplitude_y), float(rate_y), float(amplitude_z), float(rate_z),
+                           out)
+    return out.reshape(3, 3)
+
+
+@njit(cache=True)
+def end_effector_path_into(t, p0, speed, amplitude_y, rate_y, amplitude_z, rate_z, out):
+    """out (9) ← [p_d; ṗ_d; p̈_d] at time t (s) (the arguments as `end_effector_path`'s,
+    p0 an array)."""
     sy, cy = math.sin(rate_y * t), math.cos(rate_y * t)
     sz, cz = math.sin(rate_z * t), math.cos(rate_z * t)
-    return np.array([
-        [p0[0] + speed * t, p0[1] + amplitude_y * sy, p0[2] + amplitude_z * sz],
-        [speed, amplitude_y * rate_y * cy, amplitude_z * rate_z * cz],
-        [0.0, -amplitude_y * rate_y ** 2 * sy, -amplitude_z * rate_z ** 2 * sz],
-    ])
+    out[0] = p0[0] + speed * t
+    out[1] = p0[1] + amplitude_y * sy
+    out[2] = p0[2] + amplitude_z * sz
+    out[3] = speed
+    out[4] = amplitude_y * rate_y * cy
+    out[5] = amplitude_z * rate_z * cz
+    out[6] = 0.0
+    out[7] = -amplitude_y * rate_y ** 2 * sy
+    out[8] = -amplitude_z * rate_z ** 2 * sz
 
 
 class EndEffectorTrajectory(LeafSystem):
@@ -72,22 +88,23 @@ class EndEffectorTrajectory(LeafSystem):
         - xdot_d
         - xddot_d
 
-    ``references`` = [p_d; ṗ_d; p̈_d] (9), and its parts x_d, xdot_d, xddot_d (3 each).
+    ``references`` is [p_d; ṗ_d; p̈_d] (9: m, m/s, m/s²); x_d, xdot_d and
+    xddot_d are its parts.
     """
 
     def __init__(self, p0=PAPER_START, speed=_SPEC_PATH.speed,
                  amplitude_y=_SPEC_PATH.amplitude_y, rate_y=_SPEC_PATH.rate_y,
                  amplitude_z=_SPEC_PATH.amplitude_z, rate_z=_SPEC_PATH.rate_z):
         super().__init__()
-        p0 = tuple(float(c) for c in p0)
+        p0 = np.array([float(c) for c in p0])
         if len(p0) != 3:
             raise ValueError(f"end-effector trajectory: p0 needs 3 entries, got {len(p0)}")
         self._args = (p0, float(speed), float(amplitude_y), float(rate_y), float(amplitude_z),
                       float(rate_z))
         references = self.DeclareVectorOutputPort("references", 9, self._calc_references,
                                                   {self.time_ticket()})
-        DeclareVectorOutputParts(self, references,
-                                 [("x_d", 0, 3), ("xdot_d", 3, 6), ("xddot_d", 6, 9)])
+        DeclareVectorOutputParts(self, references, [("x_d", 0, 3), ("xdot_d", 3, 6),
+                                                    ("xddot_d", 6, 9)])
 
     def _calc_references(self, context, output):
-        output.set_value(end_effector_path(context.get_time(), *self._args).ravel())
+        end_effector_path_into(context.get_time(), *self._args, output.get_mutable_value())

@@ -76,7 +76,7 @@ def test_extended_jacobian_inverse_from_kernel(m, n, sizes):
         prev[1] = 1.0
         for aligned in (True, False):
             out = np.empty(layout.size)
-            egpm_step(prev, 0.0, np.zeros(m), J, *np.zeros((3, m)), rng.normal(size=n),
+            egpm_step(prev, 0.0, np.zeros(m), J, np.zeros(3 * m), rng.normal(size=n),
                       rng.normal(size=(len(sizes), n)), offsets, 1e-3, 0.0, aligned, out)
             v = layout.unpack(out)
             residual = np.abs(v["J_E"] @ v["J_E_pinv"] - np.eye(n)).max()
@@ -142,7 +142,7 @@ def test_kernel_transport_equals_procrustes_on_svd_basis():
             prev[layout.slices["J_E"]] = np.vstack([J, Z_prev]).ravel()
             J_new = J + scale * rng.normal(size=J.shape)
             out = np.empty(layout.size)
-            egpm_step(prev, 0.0, np.zeros(m), J_new, *np.zeros((3, m)), np.zeros(n),
+            egpm_step(prev, 0.0, np.zeros(m), J_new, np.zeros(3 * m), np.zeros(n),
                       np.zeros((len(sizes), n)), offsets, 1e-3, 0.0, True, out)
             expected = procrustes_align(np.vstack(svd_null_blocks(J_new, sizes)), Z_prev)
             np.testing.assert_allclose(layout.unpack(out)["null_basis"], expected, atol=1e-12)
@@ -159,7 +159,7 @@ def test_transport_falls_back_when_null_space_turns_away():
     prev[1] = 1.0
     prev[layout.slices["J_E"]] = np.vstack([J, Z_prev]).ravel()
     out = np.empty(layout.size)
-    egpm_step(prev, 0.0, np.zeros(3), J, *np.zeros((3, 3)), np.zeros(5), np.zeros((2, 5)),
+    egpm_step(prev, 0.0, np.zeros(3), J, np.zeros(9), np.zeros(5), np.zeros((2, 5)),
               np.array([0, 1, 2]), 1e-3, 0.0, True, out)
     check_eq8(J, split_blocks(layout.unpack(out)["null_basis"], [1, 1]))
 
@@ -178,12 +178,11 @@ def run_path(continuity, h, duration=5.0):
                                  [0.1, np.cos(2 * t), 0.4, 0.0, -0.2]])
     q, qd = smooth_path(0.0)
     x, _ = arm(q)
-    held = [resolution.initial(0.0, q, qd, x, np.zeros(3), np.zeros(3), qdot_s(0.0))]
+    held = [resolution.initial(0.0, q, qd, np.concatenate([x, np.zeros(6)]), qdot_s(0.0))]
     for k in range(1, int(round(duration / h)) + 1):
         t = k * h
         q, qd = smooth_path(t)
-        held.append(resolution.step(held[-1], t, q, qd, np.zeros(3), np.zeros(3),
-                                    np.zeros(3), qdot_s(t)))
+        held.append(resolution.step(held[-1], t, q, qd, np.zeros(9), qdot_s(t)))
     layout = HeldLayout(5, 3)
     held = np.array(held)
     Z = held[:, layout.slices["null_basis"]].reshape(-1, 2, 5)
@@ -267,11 +266,11 @@ def fixed_arm_run(T_f, h, xdot_sd, num_steps):
     Z = deterministic_null_basis(J, [1, 1])
     resolution = EgpmResolution(lambda zeta: (x, J), [1, 1], h,
                                 xddot_sd_filter_time_constant=T_f)
-    zeros = np.zeros(3)
-    held = [resolution.initial(0.0, q, np.zeros(5), x, zeros, zeros, xdot_sd(0.0)[:, None] * Z,
+    references = np.concatenate([x, np.zeros(6)])
+    held = [resolution.initial(0.0, q, np.zeros(5), references, xdot_sd(0.0)[:, None] * Z,
                                directions=Z)]
     for k in range(1, num_steps + 1):
-        held.append(resolution.step(held[-1], k * h, q, np.zeros(5), x, zeros, zeros,
+        held.append(resolution.step(held[-1], k * h, q, np.zeros(5), references,
                                     xdot_sd(k * h)[:, None] * Z))
     held = np.array(held)
     layout = HeldLayout(5, 3)
@@ -308,19 +307,18 @@ def test_filtered_xddot_sd_follows_a_ramp_at_steady_state():
 def fix_inputs(resolver, context, q, qd, qdot_s):
     resolver.GetInputPort("plant_state").FixValue(context, np.concatenate([q, qd]))
     x, _ = arm(q)
-    resolver.GetInputPort("x_d").FixValue(context, x)
-    resolver.GetInputPort("xdot_d").FixValue(context, np.zeros(3))
-    resolver.GetInputPort("xddot_d").FixValue(context, np.zeros(3))
+    resolver.GetInputPort("references").FixValue(context, np.concatenate([x, np.zeros(6)]))
     resolver.GetInputPort("self_motion_velocities").FixValue(context, qdot_s.ravel())
 
 
 def test_system_ports_and_zero_order_hold():
     h = 1e-3
     resolver = EgpmResolver(arm, [1, 1], num_positions=5, control_period=h)
-    assert [resolver.get_output_port(i).get_name() for i in range(8)] == [
-        "x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv", "null_basis"]
-    sizes = [resolver.get_output_port(i).size() for i in range(8)]
-    assert sizes == [5, 5, 5, 5, 5, 25, 25, 10]
+    assert [resolver.get_output_port(i).get_name() for i in range(9)] == [
+        "extended_task", "x_E", "xdot_E", "x_Ed", "xdot_Ed", "xddot_Ed", "J_E", "J_E_pinv",
+        "null_basis"]
+    sizes = [resolver.get_output_port(i).size() for i in range(9)]
+    assert sizes == [50, 5, 5, 5, 5, 5, 25, 25, 10]
     context = resolver.CreateDefaultContext()
     q, qd = smooth_path(0.0)
     qdot_s = rng.normal(size=(2, 5))
@@ -343,12 +341,17 @@ def test_system_ports_and_zero_order_hold():
                                   held[HeldLayout(5, 3).slices["x_E"]])
     # ... and at the next sample time the outputs are that sample, before the update.
     context.SetTime(3 * h)
-    expected = EgpmResolution(arm, [1, 1], h).step(held, 3 * h, q2, qd2, arm(q2)[0],
-                                                   np.zeros(3), np.zeros(3), qdot_s)
+    expected = EgpmResolution(arm, [1, 1], h).step(
+        held, 3 * h, q2, qd2, np.concatenate([arm(q2)[0], np.zeros(6)]), qdot_s)
     layout = HeldLayout(5, 3)
     for name in ("x_E", "xdot_E", "x_Ed", "J_E_pinv", "null_basis"):
         np.testing.assert_allclose(resolver.GetOutputPort(name).Eval(context),
                                    expected[layout.slices[name]], atol=1e-14)
+    # extended_task is [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed; J_E], its parts in order.
+    np.testing.assert_array_equal(resolver.GetOutputPort("extended_task").Eval(context),
+                                  np.concatenate([resolver.GetOutputPort(name).Eval(context) for
+                                                  name in ("x_E", "xdot_E", "x_Ed", "xdot_Ed",
+                                                           "xddot_Ed", "J_E")]))
 
 
 def test_system_filters_xddot_sd_with_its_time_constant():
@@ -365,29 +368,28 @@ def test_system_filters_xddot_sd_with_its_time_constant():
     context.SetTime(3 * h)
     slice_ = HeldLayout(5, 3).slices["xddot_Ed"]
     expected = {T: EgpmResolution(arm, [1, 1], h, xddot_sd_filter_time_constant=T).step(
-        held, 3 * h, q, qd, arm(q)[0], np.zeros(3), np.zeros(3), qdot_s)[slice_]
+        held, 3 * h, q, qd, np.concatenate([arm(q)[0], np.zeros(6)]), qdot_s)[slice_]
         for T in (0.0, T_f)}
     xdd_Ed = resolver.GetOutputPort("xddot_Ed").Eval(context)
     np.testing.assert_array_equal(xdd_Ed, expected[T_f])
     assert np.abs(xdd_Ed[3:] - expected[0.0][3:]).min() > 1.0  # the raw difference differs
 
 
-def test_reduced_speeds_are_indices_of_velocity_vector():
-    # The mobile plant's layout: ζ (8), v (8), q̇ = v[3:8].
+@pytest.mark.parametrize("speeds", [[3, 4, 5, 6, 7], [7, 3, 4, 6, 5]])
+def test_reduced_speeds_are_indices_of_velocity_vector(speeds):
+    # The mobile plant's layout: ζ (8), v (8), q̇ = v[3:8] (a slice); or in another order.
     def kinematics(zeta):
         return arm(zeta[3:])
-    resolver = EgpmResolver(kinematics, [1, 1], num_positions=8,
-                            reduced_speed_indices=[3, 4, 5, 6, 7])
+    resolver = EgpmResolver(kinematics, [1, 1], num_positions=8, reduced_speed_indices=speeds)
     context = resolver.CreateDefaultContext()
     zeta = rng.normal(size=8)
     v = rng.normal(size=8)
     resolver.GetInputPort("plant_state").FixValue(context, np.concatenate([zeta, v]))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        resolver.GetInputPort(name).FixValue(context, np.zeros(3))
+    resolver.GetInputPort("references").FixValue(context, np.zeros(9))
     resolver.GetInputPort("self_motion_velocities").FixValue(context, np.zeros(10))
     J_E = resolver.GetOutputPort("J_E").Eval(context).reshape(5, 5)
     np.testing.assert_allclose(J_E[:3], arm(zeta[3:])[1])
-    np.testing.assert_allclose(resolver.GetOutputPort("xdot_E").Eval(context), J_E @ v[3:],
+    np.testing.assert_allclose(resolver.GetOutputPort("xdot_E").Eval(context), J_E @ v[speeds],
                                atol=1e-14)
 
 
@@ -416,8 +418,7 @@ def test_kinematics_of_wrong_size_refused():
     resolver = EgpmResolver(arm, [1], num_positions=5)  # n − m = 1, but J is 3 × 5
     context = resolver.CreateDefaultContext()
     resolver.GetInputPort("plant_state").FixValue(context, np.zeros(10))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        resolver.GetInputPort(name).FixValue(context, np.zeros(4))
+    resolver.GetInputPort("references").FixValue(context, np.zeros(12))
     resolver.GetInputPort("self_motion_velocities").FixValue(context, np.zeros(5))
     with pytest.raises(ValueError, match=r"kinematics returned x \(3,\) and J \(3, 5\)"):
         resolver.GetOutputPort("x_E").Eval(context)
@@ -473,8 +474,7 @@ def closed_loop_run(duration=2.0, h=1e-3):
                     planner.GetInputPort("objective_gradients"))
     builder.Connect(controller.get_output_port(), planner.GetInputPort("joint_speeds"))
     builder.Connect(state.get_output_port(), resolver.GetInputPort("plant_state"))
-    for name in ("x_d", "xdot_d", "xddot_d"):
-        builder.Connect(trajectory.GetOutputPort(name), resolver.GetInputPort(name))
+    builder.Connect(trajectory.GetOutputPort("references"), resolver.GetInputPort("references"))
     builder.Connect(planner.GetOutputPort("self_motion_velocities"),
                     resolver.GetInputPort("self_motion_velocities"))
     builder.Connect(secondary.GetOutputPort("objective_gradients"),
