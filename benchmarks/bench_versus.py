@@ -7,8 +7,10 @@ in both trees in turn (A B A B …, `--repeats` times, each run a fresh
 process with its tree first on PYTHONPATH, `--duration` s simulated, no
 plots), and prints the median and range of each tree's real-time factor and
 their ratio. Interleaving keeps the load of a shared machine the same for
-both. Each tree's first run of a scenario compiles or loads its numba
-kernels; a warm-up run per tree and scenario is not counted.
+both. Each process first runs the scenario for 0.05 s (numba loads or
+compiles its kernels at their first call, inside AdvanceTo), then the
+measured run: steady-state speed, as a sweep's runs see it. A warm-up
+process per tree and scenario (numba's cache) is not counted either.
 
 Two real-time factors per run: the one the run prints (simulated time over
 wall time of the simulation), and simulated time over the CPU time of the
@@ -32,10 +34,13 @@ from common import machine
 ROOT = Path(__file__).resolve().parent.parent
 FACTOR = re.compile(r"real-time factor ([0-9.]+)")
 CPU = re.compile(r"^advance cpu ([0-9.]+) s, simulated ([0-9.]+) s$", re.M)
-# `python -m diagrams …` with Simulator.AdvanceTo timed in CPU time (any commit).
+# `python -m diagrams …` twice in one process: a short warm-up run (numba loads
+# or compiles its kernels at their first call, inside the first AdvanceTo),
+# then the measured run, its Simulator.AdvanceTo timed in CPU time (any commit).
 DRIVER = """
-import runpy, sys, time
+import sys, time
 from pydrake.systems.analysis import Simulator
+from diagrams.__main__ import main
 advance, spent = Simulator.AdvanceTo, [0.0, 0.0]
 def timed(self, t):
     start, begin = time.process_time(), self.get_context().get_time()
@@ -45,23 +50,24 @@ def timed(self, t):
         spent[0] += time.process_time() - start
         spent[1] += self.get_context().get_time() - begin
 Simulator.AdvanceTo = timed
-sys.argv = ["diagrams", *sys.argv[1:]]
-try:
-    runpy.run_module("diagrams", run_name="__main__")
-except SystemExit:
-    pass
+scenario, duration, out = sys.argv[1:]
+main([scenario, "--duration", "0.05", "--no-plots", "--out", out])
+spent[:] = [0.0, 0.0]
+print("measured run:")
+main([scenario, "--duration", duration, "--no-plots", "--out", out])
 print(f"advance cpu {spent[0]:.6f} s, simulated {spent[1]:.6f} s")
 """
 
 
 def real_time_factor(tree, scenario, duration, out):
-    """One run of `python -m diagrams` in `tree`: (its printed real-time
-    factor, simulated time over CPU time in Simulator.AdvanceTo)."""
+    """One measured run of `python -m diagrams` in `tree`, after a warm-up run
+    in the same process: (its printed real-time factor, simulated time over
+    CPU time in Simulator.AdvanceTo)."""
     env = dict(os.environ, PYTHONPATH=str(tree))
-    done = subprocess.run([sys.executable, "-c", DRIVER, scenario, "--duration", str(duration),
-                           "--no-plots", "--out", str(out)], cwd=tree, env=env,
-                          capture_output=True, text=True)
-    match, cpu = FACTOR.search(done.stdout), CPU.search(done.stdout)
+    done = subprocess.run([sys.executable, "-c", DRIVER, scenario, str(duration), str(out)],
+                          cwd=tree, env=env, capture_output=True, text=True)
+    measured = done.stdout.partition("measured run:")[2]
+    match, cpu = FACTOR.search(measured), CPU.search(measured)
     if match is None or cpu is None:
         raise RuntimeError(f"{tree.name}: {scenario}: no real-time factor in its output:\n"
                            f"{done.stdout}{done.stderr}")

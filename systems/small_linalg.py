@@ -27,7 +27,8 @@ def cholesky_solve(G, rhs, out):
 @njit(cache=True)
 def cholesky_factor_into(G, L):
     """L (m, m) lower triangular with L Lᵀ = G, for a symmetric G (m, m); only
-    L's lower triangle is written. Returns False (L partly written) when G is
+    L's lower triangle is written, and L may be G itself (each entry of G is
+    read before it is overwritten). Returns False (L partly written) when G is
     not numerically positive definite (a pivot ≤ 0)."""
     m = G.shape[0]
     for j in range(m):
@@ -103,18 +104,15 @@ def damped_right_pinv(A, damping_sq, out):
     is A^† in every case.
     """
     m, n = A.shape
-    G = np.empty((m, m))
+    G = np.empty((m, m))  # A Aᵀ + λ² I, then its Cholesky factor in place
     gram_into(A, G)
     for i in range(m):
         G[i, i] += damping_sq
-    X = np.empty((m, n))
-    A_c = np.ascontiguousarray(A)
-    if cholesky_solve(G, A_c, X):
-        for i in range(n):
-            for j in range(m):
-                out[i, j] = X[j, i]
+    if cholesky_factor_into(G, G):
+        cholesky_substitute_into(G, A, out.T)  # outᵀ = (A Aᵀ + λ² I)⁻¹ A
     else:
-        P = np.empty((n, m))  # contiguous: one compiled signature of the fallback
+        A_c = np.ascontiguousarray(A)  # contiguous: one compiled signature of the fallback
+        P = np.empty((n, m))
         svd_pinv_into(A_c, P)
         for i in range(n):
             for j in range(m):
