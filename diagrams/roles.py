@@ -122,9 +122,10 @@ PLANAR_ROLES = {role.name: role for role in (
 )}
 
 _PATH = (("x_d", "m"), ("xdot_d", "m"), ("xddot_d", "m"))
+_REFERENCES = (("references", "3·m"),)
 _MOBILE_COMMON = (
-    Role("trajectory", "desired end-effector path p_d, ṗ_d, p̈_d (m, m/s, m/s²)",
-         outputs=_PATH),
+    Role("trajectory", "desired end-effector path [p_d; ṗ_d; p̈_d] (m, m/s, m/s²) and its parts",
+         outputs=(*_REFERENCES, *_PATH)),
     Role("objectives", "secondary objectives w, ∂w/∂q (row-major), safety margins u ∈ [0, 1]",
          inputs=(("plant_state", "nx"), ("support_forces", "n_c")),
          outputs=(("objectives", "n_s"), ("objective_gradients", "n_s·n"),
@@ -133,21 +134,19 @@ _MOBILE_COMMON = (
 
 # The mobile manipulator's diagram with controller: !Rannc (EGPM + planner + RANNC).
 # The resolver reads the trajectory's references, the controller the resolver's
-# extended_task; x_d, ẋ_d (the task error), x_E, x_Ed (logged) and J_E (the loop
-# margin check) are read by the builder.
+# extended_task; x_E, x_Ed (logged) and J_E (the loop margin check) are read by
+# the builder.
 _EXTENDED_TASK = (("extended_task", "5·n+n·n"),)
 MOBILE_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
-    Role("trajectory", "desired end-effector path [p_d; ṗ_d; p̈_d] (m, m/s, m/s²)",
-         outputs=(("references", "3·m"), ("x_d", "m"), ("xdot_d", "m"))),
     Role("planner", "self-motion velocities q̇_s, one row of n per objective (rad/s)",
          inputs=(("safety_margins", "n_s"), ("objective_gradients", "n_s·n"),
                  ("joint_speeds", "n")),
          outputs=(("self_motion_velocities", "n_s·n"),),
          optional_outputs=(("rule_activations", "5·n_s"),)),
     Role("resolver", "extended task [x_E; ẋ_E; x_Ed; ẋ_Ed; ẍ_Ed; J_E] (J_E row-major)",
-         inputs=(("plant_state", "nx"), ("references", "3·m"),
-                 ("self_motion_velocities", "n_s·n"), ("objective_gradients", "n_s·n")),
+         inputs=(("plant_state", "nx"), *_REFERENCES, ("self_motion_velocities", "n_s·n"),
+                 ("objective_gradients", "n_s·n")),
          outputs=(*_EXTENDED_TASK, ("x_E", "n"), ("x_Ed", "n"), ("J_E", "n·n")),
          optional_outputs=(("null_basis", "n_s·n"),)),
     Role("controller", "wheel and arm torques (N m)",

@@ -88,8 +88,7 @@ class EndEffectorTrajectory(LeafSystem):
         - xdot_d
         - xddot_d
 
-    ``references`` is [p_d; ṗ_d; p̈_d] (9: m, m/s, m/s²); x_d, xdot_d and
-    xddot_d are its parts.
+    ``references`` = [p_d; ṗ_d; p̈_d] (9), and its parts x_d, xdot_d, xddot_d (3 each).
     """
 
     def __init__(self, p0=PAPER_START, speed=_SPEC_PATH.speed,
@@ -103,8 +102,8 @@ class EndEffectorTrajectory(LeafSystem):
                       float(rate_z))
         references = self.DeclareVectorOutputPort("references", 9, self._calc_references,
                                                   {self.time_ticket()})
-        DeclareVectorOutputParts(self, references, [("x_d", 0, 3), ("xdot_d", 3, 6),
-                                                    ("xddot_d", 6, 9)])
+        DeclareVectorOutputParts(self, references,
+                                 [("x_d", 0, 3), ("xdot_d", 3, 6), ("xddot_d", 6, 9)])
 
     def _calc_references(self, context, output):
         end_effector_path_into(context.get_time(), *self._args, output.get_mutable_value())

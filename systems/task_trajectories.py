@@ -80,7 +80,7 @@ class TaskTrajectories(LeafSystem):
         - xdot_d
         - xddot_d
 
-    ``references`` is [x_d; ẋ_d; ẍ_d] (3 m); x_d, xdot_d and xddot_d are its parts.
+    ``references`` = [x_d; ẋ_d; ẍ_d] (3 m), and its parts x_d, xdot_d, xddot_d (m each).
     """
 
     def __init__(self, references):
@@ -90,8 +90,8 @@ class TaskTrajectories(LeafSystem):
         self._size = m
         references = self.DeclareVectorOutputPort("references", 3 * m, self._calc_references,
                                                   {self.time_ticket()})
-        DeclareVectorOutputParts(self, references, [("x_d", 0, m), ("xdot_d", m, 2 * m),
-                                                    ("xddot_d", 2 * m, 3 * m)])
+        DeclareVectorOutputParts(self, references,
+                                 [("x_d", 0, m), ("xdot_d", m, 2 * m), ("xddot_d", 2 * m, 3 * m)])
 
     def _calc_references(self, context, output):
         self._references.into(context.get_time(),

@@ -39,7 +39,6 @@ def test_system_outputs_follow_time_and_arguments():
     expected = end_effector_path(4.0, p0=(1.0, 2.0, 0.5), speed=0.1)
     for i, name in enumerate(names[1:]):
         np.testing.assert_allclose(source.GetOutputPort(name).Eval(context), expected[i])
-    # references = [p_d; ṗ_d; p̈_d]
     np.testing.assert_array_equal(source.GetOutputPort("references").Eval(context),
                                   expected.ravel())
     np.testing.assert_allclose(source.GetOutputPort("x_d").Eval(context)[0], 1.4)

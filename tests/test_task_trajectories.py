@@ -32,7 +32,6 @@ def test_system_outputs_follow_time():
     context.SetTime(2.0)
     for i, name in enumerate(["x_d", "xdot_d", "xddot_d"]):
         np.testing.assert_allclose(system.GetOutputPort(name).Eval(context), PAPER(2.0)[i])
-    # references = [x_d; ẋ_d; ẍ_d], its parts those ports.
     np.testing.assert_array_equal(system.GetOutputPort("references").Eval(context),
                                   PAPER(2.0).ravel())
 
