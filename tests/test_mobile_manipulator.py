@@ -322,11 +322,13 @@ def test_robot_data_must_agree_with_the_urdf():
         dataclasses.replace(REFERENCE_ROBOT, half_track=0.3).check_against_plant(plant)
 
 
-def test_the_models_one_pass_methods_give_the_plain_compositions_to_the_bit(model):
+def test_the_models_one_pass_methods_give_the_plain_compositions(model):
     """set_plant_state, calc_task_kinematics and calc_reduced_velocity_product
     (compiled steps, their matrix products numba's np.dot, i.e. BLAS as
-    numpy's @) give what the plant's terms composed with numpy give: the same
-    floating-point numbers (the DLS runs' bit-identity rests on this)."""
+    numpy's @) give what the plant's terms composed with numpy give, to
+    round-off (on this project's machine to the bit, which the DLS runs'
+    unchanged results rest on: benchmarks/compare_results.py checks those;
+    numba's and numpy's BLAS may differ elsewhere)."""
     from pydrake.multibody.tree import JacobianWrtVariable
     from systems.mobile_manipulator import END_EFFECTOR_FRAME
     from systems.nonholonomic_kinematics import (reduced_velocity_matrix_rate_times,
@@ -354,8 +356,8 @@ def test_the_models_one_pass_methods_give_the_plain_compositions_to_the_bit(mode
         bias = plant.CalcBiasTranslationalAcceleration(context, JacobianWrtVariable.kV, E,
                                                        zero, W, W)[:, 0] + J_zeta @ Sdot
         np.testing.assert_array_equal(x, E.CalcPoseInWorld(context).translation())
-        np.testing.assert_array_equal(J, J_zeta @ S)
-        np.testing.assert_array_equal(Jdot_qdot, bias)
+        np.testing.assert_allclose(J, J_zeta @ S, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(Jdot_qdot, bias, rtol=1e-13, atol=1e-12)
         M, u = plant.CalcMassMatrix(context), S @ w
         plant.SetVelocities(context, v + u)
         b_plus = plant.CalcBiasTerm(context)
@@ -365,7 +367,7 @@ def test_the_models_one_pass_methods_give_the_plain_compositions_to_the_bit(mode
         expected = np.empty(5)
         reduced_velocity_product_into(M, S, Sdot, b_plus, b_minus, joint_damping(plant), u,
                                       expected)
-        np.testing.assert_array_equal(V_bar_w, expected)
+        np.testing.assert_allclose(V_bar_w, expected, rtol=1e-13, atol=1e-11)
         # set_plant_state is set_state(ζ, ζ̇[3:8]).
         model.set_state(zeta, qdot)
         np.testing.assert_array_equal(model.calc_task_kinematics()[2], Jdot_qdot)

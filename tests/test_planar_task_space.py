@@ -239,9 +239,11 @@ def test_a_user_supplied_controller_is_wired(name):
 
 
 def test_the_planar_models_compiled_jacobian_bias_sums_as_einsum():
-    """J̇ q̇ of PlanarArmModel (compiled) is numpy's einsum over ∂J/∂q_k to the
-    bit (planar_dls_gpm's bit-identity rests on this), for 2 to 8 links; and
-    set_plant_state is set_state(q, q̇)."""
+    """J̇ q̇ of PlanarArmModel (compiled) is numpy's einsum over ∂J/∂q_k, for 2 to
+    8 links, to round-off (on this project's machine to the bit, which
+    planar_dls_gpm's unchanged results rest on: benchmarks/compare_results.py
+    checks those; another numpy may sum differently); and set_plant_state is
+    set_state(q, q̇)."""
     from systems.planar_arm import PlanarArmParameters
     rng = np.random.default_rng(4)
     for n in (2, 4, 6, 8):
@@ -252,6 +254,7 @@ def test_the_planar_models_compiled_jacobian_bias_sums_as_einsum():
             model.set_plant_state(state)
             expected = np.einsum("kaj,k,j->a", model.jacobian_derivatives(state[:n]),
                                  state[n:], state[n:])
-            np.testing.assert_array_equal(model.calc_task_kinematics()[2], expected)
+            np.testing.assert_allclose(model.calc_task_kinematics()[2], expected, rtol=1e-13,
+                                       atol=1e-13)
             np.testing.assert_array_equal(model.reduced_jacobian_bias(state[:n], state[n:]),
-                                          expected)
+                                          model.calc_task_kinematics()[2])
