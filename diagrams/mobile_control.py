@@ -21,7 +21,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.logs import LogPorts
 from diagrams.metrics import StepLogs
-from diagrams.mobile_multipriority import (REDUCED_SPEEDS, AddTaskReferences, MultiPriority,
+from diagrams.mobile_multipriority import (REDUCED_SPEEDS, TASK_DIM, AddTaskReferences,
+                                           MultiPriority,
                                            MakeMobileMultiPriorityController,
                                            MakeMobileMultiPriorityResolver, MakeMobileRegressor)
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileRun, mobile_info,
@@ -45,6 +46,7 @@ from systems.fuzzy_self_motion_planner import DISTRIBUTIONS
 from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
 from systems.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI
 from systems.mobile_manipulator_model import MobileManipulatorModel
+from systems.multipriority_resolver import resolution_layout
 from systems.secondary_objectives import (OBJECTIVE_SPECS, ManipulabilitySpec, ObjectiveModel,
                                           ObjectiveSet, ObjectiveSpec, TipOverSpec,
                                           build_objectives, check_objective_specs)
@@ -347,8 +349,10 @@ def _add_multipriority(builder, scenario, measured, trajectory, resolver, contro
     builder.Connect(references, resolver.GetInputPort("references"))
     builder.Connect(resolver.GetOutputPort("resolution"), controller.GetInputPort("resolution"))
     roles = MOBILE_MULTIPRIORITY_ROLES
-    logs = {"qdot_r": resolver.GetOutputPort("qdot_r"),
-            "priority_task_error": resolver.GetOutputPort("task_error"),
+    resolution = resolver.GetOutputPort("resolution")
+    layout = {name: (resolution, start, stop) for name, start, stop in resolution_layout(
+        NUM_REDUCED, [TASK_DIM] + [1] * len(scenario.objectives))}
+    logs = {"qdot_r": layout["qdot_r"], "priority_task_error": layout["task_error"],
             **present_outputs(roles["controller"], controller)}
     if scenario.controller.mode != "adaptive":
         logs.pop("a_hat", None)  # Theorem 1: â is constant

@@ -107,16 +107,15 @@ def _check_size(role, kind, port, expected):
 _TASK_REFERENCES = (("references", "3·k"),)  # [x_d; ẋ_d; ẍ_d], stacked tasks
 # [q̇_r; q̈_r; x − x_d; J_1 row-major] (systems.multipriority_resolver.resolution_layout)
 _RESOLUTION = (("resolution", "2·n+k+m·n"),)
-_RESOLVED = (("qdot_r", "n"), ("qddot_r", "n"), ("task_error", "k"))  # parts, logged
 
 # The planar arm's diagram (diagrams.planar.BuildPlanarDiagram).
 PLANAR_ROLES = {role.name: role for role in (
-    Role("trajectory", "desired tasks [x_d; ẋ_d; ẍ_d], stacked (m, rad), and x_d",
-         outputs=(*_TASK_REFERENCES, ("x_d", "k"))),
+    Role("trajectory", "desired tasks [x_d; ẋ_d; ẍ_d], stacked (m, rad)",
+         outputs=_TASK_REFERENCES),
     Role("resolver", "reference joint speeds q̇_r, q̈_r, the task errors and J_1, in one "
-         "vector, and its parts",
+         "vector",
          inputs=(("plant_state", "2·n"), *_TASK_REFERENCES),
-         outputs=(*_RESOLUTION, *_RESOLVED)),
+         outputs=_RESOLUTION),
     Role("controller", "joint torques (N m)",
          inputs=(("plant_state", "2·n"), *_RESOLUTION),
          outputs=(("actuation", "n"),),
@@ -192,9 +191,9 @@ PLANAR_DLS_GPM_ROLES = {
 MOBILE_MULTIPRIORITY_ROLES = {role.name: role for role in (
     *_MOBILE_COMMON,
     Role("resolver", "reference speeds q̇_r, q̈_r of the end effector and the objective rows, "
-         "the task errors and J_1, in one vector, and its parts",
+         "the task errors and J_1, in one vector",
          inputs=(("plant_state", "nx"), *_TASK_REFERENCES),
-         outputs=(*_RESOLUTION, *_RESOLVED)),
+         outputs=_RESOLUTION),
     Role("controller", "wheel and arm torques (N m)",
          inputs=(("plant_state", "nx"), *_RESOLUTION),
          outputs=(("actuation", "n"),),
