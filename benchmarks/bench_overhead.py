@@ -14,7 +14,11 @@ as µs per simulated ms (minimum and median over the repeats):
 4. the project's diagram (diagrams.planar.BuildPlanarDiagram) with its
    loggers given a 1000 s period and no monitor;
 5. the same with its loggers;
-6. the same with the run monitor (diagrams.monitors.RunMonitor): a run.
+6. the same with the run monitor (diagrams.monitors.RunMonitor) as the
+   Simulator's monitor, called after every step;
+7. the same with the run monitor checking the control-step log after each
+   0.25 s of the run (RunMonitor.check_steps, its CPU time counted): a run,
+   as diagrams.simulate does it for a fixed-step integrator.
 """
 
 import argparse
@@ -31,6 +35,7 @@ import diagrams.metrics
 import diagrams.planar
 from common import machine
 from diagrams.monitors import RunMonitor
+from diagrams.simulate import StepSamples
 from diagrams.run import SCHEMAS
 from diagrams.scenario_io import load_scenario
 
@@ -80,7 +85,7 @@ def _plant_diagram(scenario, controller):
                             damper.GetInputPort("y"))
         torque = damper.GetOutputPort("actuation")
     builder.Connect(torque, plant.get_actuation_input_port())
-    return builder.Build(), plant, [], np.concatenate([scenario.q0, scenario.v0])
+    return builder.Build(), plant, [], np.concatenate([scenario.q0, scenario.v0]), {}
 
 
 def _project_diagram(scenario, with_loggers):
@@ -93,7 +98,7 @@ def _project_diagram(scenario, with_loggers):
         built = diagrams.planar.BuildPlanarDiagram(scenario)
     finally:
         diagrams.planar.LogPorts = diagrams.metrics.LogPorts = log_ports
-    return built.diagram, built.plant, built.checks, built.initial_state
+    return built.diagram, built.plant, built.checks, built.initial_state, built.step_loggers
 
 
 VARIANTS = {
@@ -102,23 +107,35 @@ VARIANTS = {
     "… + one Python source it reads": lambda s: (_plant_diagram(s, "source"), False),
     "the project's diagram, no loggers, no monitor": lambda s: (_project_diagram(s, False), False),
     "… with its loggers": lambda s: (_project_diagram(s, True), False),
-    "… and the run monitor (a run)": lambda s: (_project_diagram(s, True), True),
+    "… and the run monitor after every step": lambda s: (_project_diagram(s, True), "step"),
+    "… or checking the step log (a run)": lambda s: (_project_diagram(s, True), "log"),
 }
+# Simulated time between the log checks (s), as diagrams.simulate.
+_CHUNK = 0.25
 
 
 def cpu_us_per_ms(scenario, variant, duration):
-    (diagram, plant, checks, x0), monitored = VARIANTS[variant](scenario)
+    (diagram, plant, checks, x0, step_loggers), monitored = VARIANTS[variant](scenario)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
-    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    root = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(root)
     plant.SetPositionsAndVelocities(plant_context, x0)
-    if monitored:
-        names = plant.GetVelocityNames(add_model_instance_prefix=False)
-        simulator.set_monitor(RunMonitor(plant, plant_context, scenario.max_joint_speed, names,
-                                         checks))
+    monitor = RunMonitor(plant, plant_context, scenario.max_joint_speed,
+                         plant.GetVelocityNames(add_model_instance_prefix=False), checks)
+    if monitored == "step":
+        simulator.set_monitor(monitor)
     simulator.Initialize()
     start = time.process_time()
-    simulator.AdvanceTo(duration)
+    if monitored == "log":
+        samples = StepSamples(step_loggers)
+        t = 0.0
+        while t < duration:
+            t = min(t + _CHUNK, duration)
+            simulator.AdvanceTo(t)
+            assert monitor.check_steps(*samples(root)) is None
+    else:
+        simulator.AdvanceTo(duration)
     return (time.process_time() - start) / (duration * 1e3) * 1e6
 
 

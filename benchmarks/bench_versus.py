@@ -15,9 +15,10 @@ process per tree and scenario (numba's cache) is not counted either.
 Two real-time factors per run: the one the run prints (simulated time over
 wall time of the simulation), and simulated time over the CPU time of the
 process inside Simulator.AdvanceTo (measured by wrapping it, in either
-tree). On a machine that other jobs load, the wall time also counts the
-time the run waits for a core; the CPU time does not, so its ratio is the
-steadier one (both are printed).
+tree), plus that of the run monitor's checks of the control-step log
+between the calls, in trees that check there. On a machine that other jobs
+load, the wall time also counts the time the run waits for a core; the CPU
+time does not, so its ratio is the steadier one (both are printed).
 """
 
 import argparse
@@ -50,6 +51,20 @@ def timed(self, t):
         spent[0] += time.process_time() - start
         spent[1] += self.get_context().get_time() - begin
 Simulator.AdvanceTo = timed
+import diagrams.monitors, diagrams.simulate
+def also_timed(owner, name):  # the run monitor's work outside AdvanceTo, where it has any
+    if owner is None or not hasattr(owner, name):
+        return
+    original = getattr(owner, name)
+    def wrapped(*args):
+        start = time.process_time()
+        try:
+            return original(*args)
+        finally:
+            spent[0] += time.process_time() - start
+    setattr(owner, name, wrapped)
+also_timed(diagrams.monitors.RunMonitor, "check_steps")
+also_timed(getattr(diagrams.simulate, "StepSamples", None), "__call__")
 scenario, duration, out = sys.argv[1:]
 main([scenario, "--duration", "0.05", "--no-plots", "--out", out])
 spent[:] = [0.0, 0.0]

@@ -22,7 +22,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.logs import LogPorts
 from diagrams.metrics import StepLogs
-from diagrams.monitors import MakeLiftOffCheck
+from diagrams.monitors import MakeLiftOffCheck, MonitorStepPorts
 from diagrams.scenario_base import Scenario
 from diagrams.scenario_io import (ScenarioError, require_length, require_nonnegative,
                                   require_positive)
@@ -253,16 +253,17 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     loggers = LogPorts(builder, {**mobile_logged_ports(plant, wheels, support, actuation),
                                  "task_error": controller.GetOutputPort("arm_joint_error")},
                        scenario.log_period, "log")
+    checks = [MakeLiftOffCheck(support, scenario.lift_off_check_period)]
     step_loggers = StepLogs(builder, {
         "position_error": controller.GetOutputPort("arm_joint_error"),
-        **mobile_step_ports(support, actuation)}, scenario.control_period)
+        **mobile_step_ports(support, actuation), **MonitorStepPorts(plant, checks)},
+        scenario.control_period)
     diagram = builder.Build()
     diagram.set_name("mobile_open_loop")
     info = mobile_info(plant, params)
     info["task_error_meaning"] = "arm joint error q_a - q_d (rad)"
     initial_state = np.zeros(plant.num_positions() + plant.num_velocities())
-    return BuiltDiagram(diagram, plant, loggers, initial_state, info,
-                        [MakeLiftOffCheck(support, scenario.lift_off_check_period)],
+    return BuiltDiagram(diagram, plant, loggers, initial_state, info, checks,
                         {"wheel_constraints": wheels, "support_forces": support,
                          "controller": controller}, visualizer=visualizer,
                         step_loggers=step_loggers)

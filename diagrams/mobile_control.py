@@ -27,7 +27,8 @@ from diagrams.mobile_multipriority import (REDUCED_SPEEDS, TASK_DIM, AddTaskRefe
                                            MakeMobileMultiPriorityResolver, MakeMobileRegressor)
 from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileRun, mobile_info,
                              mobile_logged_ports, mobile_step_ports)
-from diagrams.monitors import LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck
+from diagrams.monitors import (LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck,
+                               MonitorStepPorts)
 from diagrams.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES,
                            present_outputs)
 from diagrams.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain, AddGivenOrNamed,
@@ -453,11 +454,15 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         "safety_margins": objectives.GetOutputPort("safety_margins"),
         **extra_logs,
     }
+    if scenario.singularity_threshold > 0.0:
+        checks.append(MakeSingularityCheck(plant, lambda zeta: kinematics(zeta)[1],
+                                           scenario.singularity_threshold, "end-effector position",
+                                           scenario.log_period))
     loggers = LogPorts(builder, logged, scenario.log_period, "log")
     step_loggers = StepLogs(builder, {
         "position_error": errors.GetOutputPort("position_error"),
         "objectives": objectives.GetOutputPort("objectives"),
-        **mobile_step_ports(support, actuation)}, h)
+        **mobile_step_ports(support, actuation), **MonitorStepPorts(plant, checks)}, h)
     diagram = builder.Build()
     diagram.set_name(f"mobile_{scenario.controller.name}")
     info = mobile_info(plant, params)
@@ -465,10 +470,6 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     info["task_error_meaning"] = "end-effector position error x - x_d (m)"
     if isinstance(g, MultiPriority):
         info.update(mp_info)
-    if scenario.singularity_threshold > 0.0:
-        checks.append(MakeSingularityCheck(plant, lambda zeta: kinematics(zeta)[1],
-                                           scenario.singularity_threshold, "end-effector position",
-                                           scenario.log_period))
     return BuiltDiagram(diagram, plant, loggers, np.zeros(plant.num_positions() * 2), info,
                         checks, {"wheel_constraints": wheels, "support_forces": support,
                                  "controller": controller},

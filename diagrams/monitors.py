@@ -1,11 +1,21 @@
 """The run's monitor and its checks: what stops a run (divergence, a wheel
 lift-off, a singular main task) and what only warns (a discrete-loop margin
-below 1). `RunMonitor` is the Simulator's monitor (diagrams.simulate); a
-check is a callable root context → None or an event dict with at least
-"type" and "message", with a `period` (s): the monitor calls it after an
-integration step at most once per period (0: after every step); a check
-with `warnings` and `metrics()` never stops the run and reports through the
-results' meta.
+below 1). A check is a callable root context → None or an event dict with
+at least "type" and "message", with a `period` (s): it is called at most
+once per period (0: at every step); a check with `warnings` and `metrics()`
+never stops the run and reports through the results' meta.
+
+`RunMonitor` checks a run in one of two ways (diagrams.simulate picks):
+
+- as the Simulator's monitor, after every integration step (`__call__`);
+- from the control-step log (`check_steps`), on the samples a chunk of the
+  run recorded: no Python callback per step. The samples are the states at
+  t_k = k h (diagrams.metrics: Drake publishes at t_k before the updates at
+  t_k, when the per-step monitor would look too), so the event and its time
+  are those the per-step monitor finds when the integration steps are the
+  control steps, and within one control period otherwise. A check for this
+  way also has `step_keys` (the step-log signals it reads) and
+  `first_event(t, steps)` (the first event among some samples).
 """
 
 import numpy as np
@@ -41,6 +51,77 @@ class RunMonitor:
         self._next_due = -np.inf if self._checks else np.inf
         self.event = None
         self.interrupt = None  # set by a signal handler: an event dict
+
+    def checks_steps(self, step_keys):
+        """True when `check_steps` can do this monitor's work from a step log
+        with these signals: the plant state logged as "state", and every
+        check with `first_event` and its `step_keys` logged."""
+        keys = set(step_keys)
+        return "state" in keys and all(
+            hasattr(check, "first_event") and keys.issuperset(check.step_keys)
+            for check in self._checks)
+
+    def check_steps(self, t, steps):
+        """The first event among new control-step samples, as the per-step
+        monitor would have found it; None if there is none.
+
+        Args:
+            t: the samples' times (T,), s, after those of the last call.
+            steps: step-log key → (T, k) array: "state" and the checks'
+                step_keys.
+        Returns the event (also kept as self.event, with the sample's time)
+        and the index of its sample; None when the samples hold none (the
+        checks then stand ready for the next samples).
+        """
+        x = steps["state"]
+        v = x[:, self._nq:]
+        stop, by = len(t), len(self._checks)  # the stopping sample; who stops (order)
+        event = None
+        for j in np.flatnonzero(~(np.einsum("ij,ij->i", v, v) <= self._max_speed_sq)):
+            event = self._divergence(x[j])
+            if event is not None:
+                stop, by = int(j), -1
+                break
+        # Checks that stop a run, in order: a tie at one sample goes to the earlier.
+        warn_only = [i for i, c in enumerate(self._checks) if hasattr(c, "warnings")]
+        for i, check in enumerate(self._checks):
+            if i in warn_only:
+                continue
+            found = self._first_event(i, t, steps, stop)
+            if found is not None:
+                (stop, event), by = found, i
+        # Checks that only warn: the samples the per-step monitor would have shown
+        # them (at the stopping sample, those before the check that stopped the run).
+        for i in warn_only:
+            self._first_event(i, t, steps, stop + 1 if event is not None and i < by else stop)
+        if event is None:
+            return None
+        self.event = dict(event, time=float(t[stop]),
+                          message=f"at t = {t[stop]:.4f} s: {event['message']}")
+        return self.event, stop
+
+    def _first_event(self, i, t, steps, limit):
+        """Check i on its due samples among the first `limit`: (index, event)
+        of its first event, or None; advances its due time."""
+        period, due = self._periods[i], self._due[i]
+        if period == 0.0:
+            rows = np.arange(np.searchsorted(t, due), limit)
+        else:
+            rows = []
+            j = int(np.searchsorted(t, due))
+            while j < limit:
+                rows.append(j)
+                due = t[j] + period
+                j = int(np.searchsorted(t, due))
+            rows = np.array(rows, dtype=int)
+            self._due[i] = due
+        if rows.size == 0:
+            return None
+        check = self._checks[i]
+        found = check.first_event(t[rows], {key: steps[key][rows] for key in check.step_keys})
+        if found is None:
+            return None
+        return int(rows[found[0]]), found[1]
 
     def __call__(self, root_context):
         if self.interrupt is not None:
@@ -88,6 +169,16 @@ class RunMonitor:
         return EventStatus.Failed(self._plant, self.event["message"])
 
 
+def MonitorStepPorts(plant, checks):
+    """What RunMonitor.check_steps reads from the control-step log, for a
+    builder's StepLogs: the plant's state as "state", and the ports the
+    checks ask for (their `step_ports`)."""
+    ports = {"state": plant.get_state_output_port()}
+    for check in checks:
+        ports.update(getattr(check, "step_ports", {}))
+    return ports
+
+
 def MakeLiftOffCheck(support_forces, period=0.0):
     """The lift-off check: None, or the event dict(type="lift_off", wheel=...,
     support_forces=[...], message=...) for the first contact whose N_i is below
@@ -104,19 +195,27 @@ def MakeLiftOffCheck(support_forces, period=0.0):
     threshold = support_forces.lift_off_threshold
     names = support_forces.wheel_names
 
-    def check(root_context):
-        N = port.Eval(support_forces.GetMyContextFromRoot(root_context))
-        if N[0] >= threshold and N[1] >= threshold and N[2] >= threshold:
-            return None
+    def event_of(N):
         low = np.flatnonzero(N < threshold)
-        if low.size == 0:  # NaN (the run monitor reports a non-finite state)
-            return None
         i = int(low[np.argmin(N[low])])
         return {"type": "lift_off", "wheel": names[i], "support_forces": N.tolist(),
                 "message": f"{names[i]} wheel lifts off: N = [{N[0]:.1f}, {N[1]:.1f}, "
                            f"{N[2]:.1f}] N (threshold {threshold:g} N)"}
 
-    check.period = period
+    def check(root_context):
+        N = port.Eval(support_forces.GetMyContextFromRoot(root_context))
+        if N[0] >= threshold and N[1] >= threshold and N[2] >= threshold:
+            return None
+        if not np.any(N < threshold):  # NaN (the run monitor reports a non-finite state)
+            return None
+        return event_of(N)
+
+    def first_event(t, steps):
+        N = steps["support_forces"]
+        rows = np.flatnonzero(np.any(N < threshold, axis=1))
+        return None if rows.size == 0 else (int(rows[0]), event_of(N[rows[0]]))
+
+    check.period, check.step_keys, check.first_event = period, ("support_forces",), first_event
     return check
 
 
@@ -134,10 +233,7 @@ def MakeSingularityCheck(plant, jacobian, threshold, task, period=0.0):
     """
     nq = plant.num_positions()
 
-    def check(root_context):
-        # q from the (continuous) state: a third of GetPositions' cost.
-        state = plant.GetMyContextFromRoot(root_context).get_continuous_state_vector()
-        q = state.CopyToVector()[:nq]
+    def event_at(q):
         sigma = smallest_singular_value(np.ascontiguousarray(jacobian(q), dtype=float))
         if not sigma < threshold:  # NaN: the monitor reports a non-finite state
             return None
@@ -145,7 +241,19 @@ def MakeSingularityCheck(plant, jacobian, threshold, task, period=0.0):
                 "message": f"main task ({task}) is singular: smallest singular value "
                            f"{sigma:.5g} < singularity_threshold {threshold:g}"}
 
-    check.period = period
+    def check(root_context):
+        # q from the (continuous) state: a third of GetPositions' cost.
+        state = plant.GetMyContextFromRoot(root_context).get_continuous_state_vector()
+        return event_at(state.CopyToVector()[:nq])
+
+    def first_event(t, steps):
+        for j, x in enumerate(steps["state"]):
+            event = event_at(x[:nq])
+            if event is not None:
+                return j, event
+        return None
+
+    check.period, check.step_keys, check.first_event = period, ("state",), first_event
     return check
 
 
@@ -173,6 +281,9 @@ class LoopMarginCheck:
     def __init__(self, model, resolver, plant, reduced_speeds, row_names, gains, h, period):
         self._model, self._resolver, self._plant = model, resolver, plant
         self._port = None if resolver is None else resolver.GetOutputPort("J_E")
+        # What check_steps reads, and what a builder logs every step for it.
+        self.step_keys = ("state",) if resolver is None else ("state", "J_E")
+        self.step_ports = {} if resolver is None else {"J_E": self._port}
         self._identity = np.eye(len(gains))
         self._space = "x_E" if resolver is not None else "q̇"
         self._speeds = plant.num_positions() + np.asarray(reduced_speeds, dtype=int)
@@ -184,12 +295,21 @@ class LoopMarginCheck:
         self._lowest = (np.inf, 0.0)
 
     def __call__(self, root_context):
-        t = root_context.get_time()
         state = self._plant.get_state_output_port().Eval(
             self._plant.GetMyContextFromRoot(root_context))
+        J_E = None if self._port is None else self._port.Eval(
+            self._resolver.GetMyContextFromRoot(root_context))
+        self._check(root_context.get_time(), state, J_E)
+
+    def first_event(self, t, steps):
+        """The check at logged samples (RunMonitor.check_steps): never an event."""
+        for j, state in enumerate(steps["state"]):
+            self._check(float(t[j]), state, steps["J_E"][j] if self._port is not None else None)
+
+    def _check(self, t, state, J_E):
+        """The margin at time t of state [q; v] and J_E (row-major; None: I)."""
         n, nq = len(self._gains), self._plant.num_positions()
-        J_E = self._identity if self._port is None else self._port.Eval(
-            self._resolver.GetMyContextFromRoot(root_context)).reshape(n, n)
+        J_E = self._identity if J_E is None else J_E.reshape(n, n)
         M_bar = self._model.reduced_dynamics(state[:nq], state[self._speeds])[0]
         result = discrete_loop_margin(J_E, M_bar, self._gains, self._h)
         margin = result["margin"]
@@ -205,7 +325,6 @@ class LoopMarginCheck:
                            f"{names} of {self._space}: effective gain {gains} against the "
                            f"per-row bound 2 λ_min(J_E⁻ᵀ M̄ J_E⁻¹)/h = {result['limit']:.3g}"})
         self._rows = rows
-        return None
 
     def metrics(self):
         return {"min_loop_margin": self._lowest[0], "min_loop_margin_time": self._lowest[1]}

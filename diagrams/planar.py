@@ -21,7 +21,7 @@ from diagrams.roles import PLANAR_ROLES, check_role, present_outputs
 from diagrams.scenario_base import Scenario
 from diagrams.scenario_io import (ScenarioError, require_choice, require_length,
                                   require_nonnegative, require_positive)
-from diagrams.monitors import MakeSingularityCheck
+from diagrams.monitors import MakeSingularityCheck, MonitorStepPorts
 from diagrams.simulate import BuiltDiagram
 from diagrams.uncertainty import AppliedActuation, MeasuredState
 from diagrams.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
@@ -436,10 +436,17 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
         "x_d": (trajectory.GetOutputPort("references"), 0, sizes["k"]),
         **{name: controller.GetOutputPort(name) for name in logged_outputs},
     }
+    checks = []
+    if tasks[0].dim == 2 and scenario.singularity_threshold > 0.0:  # angle tasks: constant J
+        main = PlanarTaskKinematics([(tasks[0].kind, tasks[0].index)], lengths)
+        checks.append(MakeSingularityCheck(plant, lambda q: main(q[np.newaxis])[1][0],
+                                           scenario.singularity_threshold,
+                                           f"tasks[0], {tasks[0].label}", scenario.log_period))
     loggers = LogPorts(builder, logged, scenario.log_period, "log")
     step_loggers = StepLogs(builder, {
         "position_error": (resolution, 2 * n, 2 * n + dims[0]),
-        "tau": controller.GetOutputPort("actuation")}, scenario.control_period)
+        "tau": controller.GetOutputPort("actuation"), **MonitorStepPorts(plant, checks)},
+        scenario.control_period)
     visualizer = None
     if meshcat is not None:
         visualizer = add_meshcat(builder, scene_graph, meshcat)
@@ -460,12 +467,6 @@ def BuildPlanarDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None
         "parameter_names": names,
         "link_lengths": list(scenario.arm.lengths),
     }
-    checks = []
-    if tasks[0].dim == 2 and scenario.singularity_threshold > 0.0:  # angle tasks: constant J
-        main = PlanarTaskKinematics([(tasks[0].kind, tasks[0].index)], lengths)
-        checks.append(MakeSingularityCheck(plant, lambda q: main(q[np.newaxis])[1][0],
-                                           scenario.singularity_threshold,
-                                           f"tasks[0], {tasks[0].label}", scenario.log_period))
     return BuiltDiagram(diagram, plant, loggers, np.concatenate([scenario.q0, scenario.v0]),
                         info, checks, {"trajectory": trajectory, "resolver": resolver,
                                        "controller": controller},

@@ -28,7 +28,7 @@ from pydrake.systems.framework import DiagramBuilder
 from diagrams.logs import LogPorts
 from diagrams.metrics import StepLogs
 from diagrams.mobile_control import DlsGpm, Rannc, check_scenario_objectives
-from diagrams.monitors import MakeSingularityCheck
+from diagrams.monitors import MakeSingularityCheck, MonitorStepPorts
 from diagrams.planar import PlanarArmConfig, AddPlanarPlant
 from diagrams.roles import PLANAR_DLS_GPM_ROLES, PLANAR_TASK_SPACE_ROLES
 from diagrams.scenario_base import Scenario
@@ -232,16 +232,17 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
               "x_d": trajectory.GetOutputPort("x_d"),
               "objectives": objectives.GetOutputPort("objectives"),
               "safety_margins": objectives.GetOutputPort("safety_margins"), **logged}
-    loggers = LogPorts(builder, logged, scenario.log_period, "log")
-    step_loggers = StepLogs(builder, {
-        "position_error": errors.GetOutputPort("position_error"), "tau": actuation,
-        "objectives": objectives.GetOutputPort("objectives")}, h)
-    diagram = builder.Build()
-    diagram.set_name(f"planar_{g.name}")
     if scenario.singularity_threshold > 0.0:
         checks.append(MakeSingularityCheck(plant, lambda q: model.kinematics(q)[1],
                                            scenario.singularity_threshold,
                                            "end-effector position", scenario.log_period))
+    loggers = LogPorts(builder, logged, scenario.log_period, "log")
+    step_loggers = StepLogs(builder, {
+        "position_error": errors.GetOutputPort("position_error"), "tau": actuation,
+        "objectives": objectives.GetOutputPort("objectives"),
+        **MonitorStepPorts(plant, checks)}, h)
+    diagram = builder.Build()
+    diagram.set_name(f"planar_{g.name}")
     info = {"link_lengths": list(scenario.arm.lengths),
             "objective_names": list(objective_names),
             "task_error_meaning": "end-effector position error x - x_d (m)"}

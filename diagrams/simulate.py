@@ -85,13 +85,23 @@ def _is_numeric(value):
         isinstance(value, (list, tuple)) and all(isinstance(x, (int, float)) for x in value))
 
 
-def simulate(built, scenario, scenario_id, *, quiet=False):
+def simulate(built, scenario, scenario_id, *, quiet=False, monitor_every_step=None):
     """Runs a built diagram for scenario.duration.
 
     Args:
         built: a BuiltDiagram.
         scenario: the scenario dataclass (duration, simulator_config,
             max_joint_speed).
+        monitor_every_step: how the run monitor (diagrams.monitors.RunMonitor)
+            looks: True, as the Simulator's monitor after every integration
+            step; False, at the control-step log's samples after each stretch
+            of the run (its check_steps: no Python call per step, the same
+            events at the same times, the records cut at the event); None
+            (default): from the log when it can (a fixed-step integrator,
+            the monitor's signals in built.step_loggers, no live
+            visualizer), else after every step. With error control a
+            diverging state can make the integrator crawl, which the
+            per-step monitor stops at once.
     Returns:
         (arrays, meta): arrays keyed by the results-file names; meta a dict
         with the scenario YAML, versions, wall time, real-time factor and
@@ -107,9 +117,16 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     speed_names = built.plant.GetVelocityNames(add_model_instance_prefix=False)
     monitor = RunMonitor(built.plant, plant_context, scenario.max_joint_speed, speed_names,
                          built.checks)
-    simulator.set_monitor(monitor)
+    if monitor_every_step is None:
+        monitor_every_step = (scenario.simulator_config.use_error_control
+                              or built.visualizer is not None
+                              or not monitor.checks_steps(built.step_loggers))
+    samples = None if monitor_every_step else StepSamples(built.step_loggers)
+    if monitor_every_step:
+        simulator.set_monitor(monitor)
 
     events = []
+    until = None  # the logged event's time: the records end there
     show_progress = not quiet and sys.stderr.isatty()
     start = time.perf_counter()
     t = 0.0
@@ -117,9 +134,11 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
         try:
             simulator.Initialize()  # the monitor's first call: an event at t = 0
             start = time.perf_counter()  # the real-time factor leaves out Initialize
-            while t < scenario.duration:
+            found = samples and monitor.check_steps(*samples(root))
+            while not found and t < scenario.duration and monitor.interrupt is None:
                 t = min(t + _CHUNK, scenario.duration)
                 simulator.AdvanceTo(t)
+                found = samples and monitor.check_steps(*samples(root))
                 wall = time.perf_counter() - start
                 if show_progress and wall > _PROGRESS_AFTER:
                     print(f"\r  {scenario_id}: t = {t:6.2f} / {scenario.duration:g} s, "
@@ -128,18 +147,23 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
         except Exception as e:
             # The monitor's event, Drake giving up (for example an integrator that
             # cannot meet its accuracy on a state that blew up in one step), or an
-            # exception raised inside a system.
-            events.append(monitor.event or _error_event(e, root.get_time()))
+            # exception raised inside a system (after an event in the log, maybe).
+            found = samples and monitor.check_steps(*samples(root))
+            if not found:
+                events.append(monitor.event or _error_event(e, root.get_time()))
+        if found:
+            events.append(monitor.event)
+            until = monitor.event["time"]
         if monitor.interrupt is not None and not events:  # a signal after the last step
             monitor(root)
             events.append(monitor.event)
     wall = time.perf_counter() - start
     if show_progress and wall > _PROGRESS_AFTER:
         print(file=sys.stderr)
-    sim_time = root.get_time()
+    sim_time = root.get_time() if until is None else until
 
-    arrays = gather_logs(built, root)
-    metrics = step_metrics(built, root)
+    arrays = gather_logs(built, root, until)
+    metrics = step_metrics(built, root, until)
     for check in built.checks:
         if hasattr(check, "metrics"):
             metrics.update(check.metrics())
@@ -162,14 +186,39 @@ def simulate(built, scenario, scenario_id, *, quiet=False):
     return arrays, meta
 
 
-def step_metrics(built, root_context):
+class StepSamples:
+    """The control-step samples logged since the last call, for
+    RunMonitor.check_steps: (t (T,), key → (T, k) copies)."""
+
+    def __init__(self, step_loggers):
+        self._loggers = step_loggers
+        self._read = 0
+
+    def __call__(self, root_context):
+        logs = {key: logger.FindLog(root_context) for key, logger in self._loggers.items()}
+        first = next(iter(logs.values()))
+        start, stop = self._read, first.num_samples()
+        self._read = stop
+        # Copies: a log's arrays are views of storage that moves as it grows.
+        return (first.sample_times()[start:stop].copy(),
+                {key: log.data()[:, start:stop].T.copy() for key, log in logs.items()})
+
+
+def _samples_until(log, until):
+    """The number of a log's samples at times ≤ until (all of them for None)."""
+    T = log.num_samples()
+    return T if until is None else int(np.searchsorted(log.sample_times()[:T], until, "right"))
+
+
+def step_metrics(built, root_context, until=None):
     """diagrams.metrics.control_step_metrics of the built diagram's
-    control-step loggers (built.step_loggers); {} without them."""
+    control-step loggers (built.step_loggers), of the samples at times ≤
+    until (s; None: all); {} without them."""
     loggers = built.step_loggers
     if not loggers:
         return {}
     logs = {name: logger.FindLog(root_context) for name, logger in loggers.items()}
-    T = min(log.num_samples() for log in logs.values())
+    T = min(_samples_until(log, until) for log in logs.values())
     t = next(iter(logs.values())).sample_times()[:T]
     steps = {name: log.data()[:, :T].T for name, log in logs.items()}
     return control_step_metrics(t, steps, built.info.get("objective_names", ()))
@@ -194,12 +243,12 @@ def exit_code(meta):
     return 0 if meta["completed"] else 1
 
 
-def gather_logs(built, root_context):
-    """Results arrays from the loggers: t, and one (T, k) array per logger
-    (reshaped to (T, *shape) for keys in built.log_shapes); a logger named
-    'state' is split into q and v."""
+def gather_logs(built, root_context, until=None):
+    """Results arrays from the loggers' samples at times ≤ until (s; None:
+    all): t, and one (T, k) array per logger (reshaped to (T, *shape) for
+    keys in built.log_shapes); a logger named 'state' is split into q and v."""
     logs = {name: logger.FindLog(root_context) for name, logger in built.loggers.items()}
-    T = min(log.num_samples() for log in logs.values())
+    T = min(_samples_until(log, until) for log in logs.values())
     arrays = {"t": next(iter(logs.values())).sample_times()[:T].copy()}
     nq = built.plant.num_positions()
     shapes = built.log_shapes

@@ -22,6 +22,21 @@ def run_planar(name, **overrides):
     return simulate(BuildPlanarDiagram(scenario), scenario, scenario_id, quiet=True)
 
 
+def fail_planar_references_after(monkeypatch, time):
+    """Makes the planar trajectories raise ZeroDivisionError("injected") for
+    t > time (s): an exception inside a system mid-run."""
+    import systems.task_trajectories as trajectories
+
+    exact = trajectories.circle_and_ramp_references
+
+    def failing(t, *args):
+        if t > time:
+            raise ZeroDivisionError("injected")
+        exact(t, *args)
+
+    monkeypatch.setattr(trajectories, "circle_and_ramp_references", failing)
+
+
 def variant(tmp_path, name, *changes):
     """A copy of a shipped scenario with (replace, by) text changes; its path."""
     text = scenario_path(name).read_text()

@@ -18,7 +18,7 @@ from diagrams.__main__ import main
 from diagrams.run import run_scenario
 from diagrams.simulate import ResultsError, load_results, save_results
 
-from conftest import variant
+from conftest import fail_planar_references_after, variant
 
 
 @pytest.mark.parametrize("name, replace, by, event_type", [
@@ -40,16 +40,7 @@ def test_an_event_at_t0_saves_the_results_with_the_reason(tmp_path, capsys, name
 
 
 def test_an_exception_inside_a_system_is_an_event_and_the_run_is_saved(tmp_path, monkeypatch):
-    import systems.task_trajectories as trajectories
-
-    exact = trajectories.circle_and_ramp_references
-
-    def failing(t, *args):
-        if t > 0.3:
-            raise ZeroDivisionError("injected")
-        exact(t, *args)
-
-    monkeypatch.setattr(trajectories, "circle_and_ramp_references", failing)
+    fail_planar_references_after(monkeypatch, 0.3)
     run = run_scenario("planar_nonlinear", tmp_path, duration=1.0, plots=False, quiet=True)
     (event,) = run.events
     assert event["type"] == "exception" and "ZeroDivisionError: injected" in event["message"]
