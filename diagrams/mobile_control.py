@@ -256,16 +256,12 @@ def check_start(scenario):
                             f"{scenario.singularity_threshold:g}")
 
 
-def objective_model(model, kinematics, controller="rannc"):
+def objective_model(model, kinematics):
     """The robot's callables for the secondary objectives: closed-form
     kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
-    from the quasi-static centre-of-mass model: the compiled one for the
-    EGPM and multi-priority stacks, from the support forces' functions for
-    the DLS-GPM baseline —
-    systems.support_forces.QuasiStaticSupport)."""
+    from the quasi-static centre-of-mass model,
+    systems.support_forces.QuasiStaticSupport.tip_over_gradient)."""
     quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
-    tip_over_gradient = (quasi_static.tip_over_gradient_of_forces if controller == "dls_gpm"
-                         else quasi_static.tip_over_gradient)
     params = model.params
     return ObjectiveModel(
         num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
@@ -273,7 +269,8 @@ def objective_model(model, kinematics, controller="rannc"):
         joint_position_indices=list(range(ARM.start, ARM.stop)),
         joint_reduced_indices=[2, 3, 4],
         joint_lower=list(params.arm_lower_limits), joint_upper=list(params.arm_upper_limits),
-        tip_over_value=tip_over_objective, tip_over_gradient=tip_over_gradient)
+        tip_over_value=tip_over_objective,
+        tip_over_gradient=quasi_static.tip_over_gradient)
 
 
 def role_sizes(scenario):
@@ -311,8 +308,7 @@ def MakeObjectiveSet(scenario, objectives=None):
         ScenarioError naming the objectives field for a spec that cannot be built.
     """
     params = scenario.robot.parameters()
-    robot = objective_model(MobileManipulatorModel(params), ClosedFormKinematics(params),
-                            scenario.controller.name)
+    robot = objective_model(MobileManipulatorModel(params), ClosedFormKinematics(params))
     built = []
     for entry in scenario.objectives if objectives is None else objectives:
         if isinstance(entry, (str, *OBJECTIVE_SPECS.values())):

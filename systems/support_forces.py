@@ -128,17 +128,10 @@ class QuasiStaticSupport:
                 quasi_static_support_force_gradient(com_jacobian, self._mass, self._gravity,
                                                     self._C_inv))
 
-    def tip_over_gradient_of_forces(self, zeta):
-        """∂w2/∂q (5) of the quasi-static w2 by `tip_over_objective_gradient`
-        from N_qs and ∂N_qs/∂q (`__call__`): the DLS-GPM baseline's gradient.
-        The same quantity as `tip_over_gradient`, rounded differently (about
-        1e-13 relative); each controller keeps its own so that its results stay
-        as they were."""
-        return tip_over_objective_gradient(*self(zeta))
-
     def tip_over_gradient(self, zeta):
-        """∂w2/∂q (5) of the quasi-static w2, in one compiled step (the EGPM
-        stack's gradient)."""
+        """∂w2/∂q (5) of the quasi-static w2, in one compiled step (every
+        controller's gradient; `tip_over_objective_gradient` of `__call__`'s
+        N_qs and ∂N_qs/∂q is the same quantity, rounded differently)."""
         com, com_jacobian = self._centre_of_mass(zeta)
         out = np.empty(com_jacobian.shape[1])
         quasi_static_tip_over_gradient(com, com_jacobian, self._mass * self._gravity,

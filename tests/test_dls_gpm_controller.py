@@ -176,11 +176,10 @@ def test_one_state_setting_gives_the_per_call_methods(model):
 
 def test_the_gradient_the_diagram_feeds_is_the_plants_quasi_static_one(model):
     """The tip-over objective of the DLS-GPM diagram (closed-form centre of
-    mass, support forces' functions) gives N_qs and ∂w2/∂q of the plant's
-    centre of mass."""
+    mass) gives N_qs and ∂w2/∂q of the plant's centre of mass."""
     quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass())
     tip_over, = build_objectives(["tip_over"], objective_model(
-        model, ClosedFormKinematics(), "dls_gpm")).objectives
+        model, ClosedFormKinematics())).objectives
     rng = np.random.default_rng(14)
     for _ in range(5):
         zeta = random_zeta(rng)
@@ -188,7 +187,7 @@ def test_the_gradient_the_diagram_feeds_is_the_plants_quasi_static_one(model):
                                    quasi_static_support_forces_of(model, zeta), atol=1e-10)
         np.testing.assert_allclose(tip_over.gradient(zeta), grad_w2(model, zeta), atol=1e-8)
         np.testing.assert_array_equal(tip_over.gradient(zeta),
-                                      quasi_static.tip_over_gradient_of_forces(zeta))
+                                      quasi_static.tip_over_gradient(zeta))
 
 
 def test_reduced_velocity_matrix_rate_against_finite_differences():
@@ -358,7 +357,7 @@ def test_the_scenario_diagram_feeds_the_named_objectives_gradient_at_the_same_st
         gradients[name] = controller.GetInputPort("objective_gradient").Eval(c)
     np.testing.assert_array_equal(
         gradients["tip_over"],
-        QuasiStaticSupport(model, ClosedFormCentreOfMass()).tip_over_gradient_of_forces(zeta))
+        QuasiStaticSupport(model, ClosedFormCentreOfMass()).tip_over_gradient(zeta))
     assert np.abs(gradients["manipulability"] - gradients["tip_over"]).max() > 1.0
     scenario.controller.objective = "joint_limits"
     with pytest.raises(ScenarioError) as error:
@@ -385,7 +384,7 @@ def build_closed_loop(trajectory, control_period=0.001, support=False, log_perio
     ConnectActuation(builder, actuation, plant, wheels)
     model = MobileManipulatorModel()
     objectives = builder.AddSystem(SecondaryObjectives(build_objectives(
-        ["tip_over"], objective_model(model, ClosedFormKinematics(), "dls_gpm")), 8))
+        ["tip_over"], objective_model(model, ClosedFormKinematics())), 8))
     builder.Connect(state, objectives.GetInputPort("plant_state"))
     builder.Connect(forces.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
