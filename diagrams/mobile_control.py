@@ -404,9 +404,9 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
             meshcat, "actual", lambda x: kinematics(x[:plant.num_positions()])[0],
             plant.num_positions() + plant.num_velocities()))
         builder.Connect(state, trail.get_input_port())
-    objectives, objective_names = AddObjectives(builder, objectives,
-                                                lambda: MakeObjectiveSet(scenario), plant,
-                                                measured, len(scenario.objectives))
+    objectives, objective_names = AddObjectives(
+        builder, objectives, lambda: MakeObjectiveSet(scenario), plant, measured,
+        len(scenario.objectives), every_gradient=isinstance(scenario.controller, Rannc))
     builder.Connect(support.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(

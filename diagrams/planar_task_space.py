@@ -202,7 +202,9 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
             raise ScenarioError(f"field 'objectives': {e}") from None
 
     objectives, objective_names = AddObjectives(builder, objectives, objective_set, plant,
-                                                measured, len(scenario.objectives))
+                                                measured, len(scenario.objectives),
+                                                every_gradient=isinstance(scenario.controller,
+                                                                          Rannc))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
         model.kinematics, n, n, speeds, task_dim=TASK_DIM))
     builder.Connect(plant.get_state_output_port(), errors.GetInputPort("plant_state"))

@@ -63,15 +63,19 @@ def AddGivenOrNamed(builder, system, name, make):
     return builder.AddNamedSystem(name, make())
 
 
-def AddObjectives(builder, objectives, make_set, plant, measured, num_objectives):
+def AddObjectives(builder, objectives, make_set, plant, measured, num_objectives,
+                  every_gradient=False):
     """The given objectives system, or a SecondaryObjectives over make_set()
     (an ObjectiveSet) added as "secondary_objectives", its plant_state input
     connected to `measured`; returns (system, names of its n_s objectives:
-    the given system's objective_names, else objective_1 …)."""
+    the given system's objective_names, else objective_1 …). every_gradient:
+    the diagram reads all gradients every step (the EGPM chain), so the
+    values come from the same evaluation."""
     if objectives is None:
         objective_set = make_set()
         objectives = builder.AddNamedSystem("secondary_objectives", SecondaryObjectives(
-            objective_set, plant.num_positions(), plant.num_velocities()))
+            objective_set, plant.num_positions(), plant.num_velocities(),
+            values_from_evaluation=every_gradient))
         names = objective_set.names
     else:
         names = getattr(objectives, "objective_names",

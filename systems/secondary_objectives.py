@@ -513,6 +513,10 @@ class SecondaryObjectives(LeafSystem):
         num_positions: nζ; ``plant_state`` is [ζ (nζ); v (nv)].
         num_velocities: nv (default nζ).
         num_supports: size of ``support_forces`` (default 3: N_L, N_R, N_C).
+        values_from_evaluation: ``objectives`` from the evaluation that gives
+            the gradients (one pass a step when something reads them every
+            step) instead of the values alone (default: a diagram that reads
+            only the values, or one objective's gradient, computes no more).
 
     .. pydrake_system::
 
@@ -534,7 +538,8 @@ class SecondaryObjectives(LeafSystem):
     feedthrough. The objectives' names must be distinct.
     """
 
-    def __init__(self, objectives, num_positions, num_velocities=None, num_supports=3):
+    def __init__(self, objectives, num_positions, num_velocities=None, num_supports=3,
+                 values_from_evaluation=False):
         super().__init__()
         self._objectives = objectives
         # The objectives' names, in order (the results file's objective_names).
@@ -545,11 +550,16 @@ class SecondaryObjectives(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("plant_state", self._nq + nv)
         self._support_port = self.DeclareVectorInputPort("support_forces", num_supports)
         # The values alone (for the loggers: a controller that needs no gradient
-        # does not pay for one), then the gradients and margins together.
-        self.DeclareVectorOutputPort("objectives", n_s, self._calc_values,
-                                     {self.all_input_ports_ticket()})
-        DeclareCachedOutputs(self, "objectives", self._calc, {self.all_input_ports_ticket()},
-                             [("objective_gradients", n_s * n, 1), ("safety_margins", n_s, 2)])
+        # does not pay for one), then the gradients and margins together; or all
+        # three from one evaluation, for a diagram that reads the gradients anyway.
+        parts = [("objective_gradients", n_s * n, 1), ("safety_margins", n_s, 2)]
+        if values_from_evaluation:
+            parts.insert(0, ("objectives", n_s, 0))
+        else:
+            self.DeclareVectorOutputPort("objectives", n_s, self._calc_values,
+                                         {self.all_input_ports_ticket()})
+        DeclareCachedOutputs(self, "evaluation", self._calc, {self.all_input_ports_ticket()},
+                             parts)
         if len(set(self.objective_names)) != n_s:
             raise ValueError(f"SecondaryObjectives: the objectives' names must be distinct, "
                              f"got {self.objective_names}")

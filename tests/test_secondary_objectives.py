@@ -263,6 +263,15 @@ def test_system_outputs():
     with pytest.raises(ValueError, match=r"^SecondaryObjectives: the objectives' names must be "
                                          r"distinct, got \['tip_over', 'tip_over'\]$"):
         SecondaryObjectives(build_objectives(["tip_over", "tip_over"], model), num_positions=5)
+    # The values from the gradients' evaluation: the same numbers, to the bit.
+    one_pass = SecondaryObjectives(objectives, num_positions=5, values_from_evaluation=True)
+    one_context = one_pass.CreateDefaultContext()
+    for port in ("plant_state", "support_forces"):
+        one_pass.GetInputPort(port).FixValue(one_context, system.GetInputPort(port).Eval(context))
+    for port in ("objectives", "objective_gradients", "safety_margins", "tip_over_gradient",
+                 "manipulability_gradient"):
+        np.testing.assert_array_equal(one_pass.GetOutputPort(port).Eval(one_context),
+                                      system.GetOutputPort(port).Eval(context), err_msg=port)
 
 
 def test_the_protocol_derives_the_pair_or_the_parts():
