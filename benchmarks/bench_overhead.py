@@ -128,7 +128,7 @@ def cpu_us_per_ms(scenario, variant, duration):
     simulator.Initialize()
     start = time.process_time()
     if monitored == "log":
-        samples = StepSamples(step_loggers)
+        samples = StepSamples({key: step_loggers[key] for key in monitor.step_keys})
         t = 0.0
         while t < duration:
             t = min(t + _CHUNK, duration)

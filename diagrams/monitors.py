@@ -52,14 +52,20 @@ class RunMonitor:
         self.event = None
         self.interrupt = None  # set by a signal handler: an event dict
 
+    @property
+    def step_keys(self):
+        """The step-log signals `check_steps` reads: "state" and the checks'."""
+        keys = ["state"]
+        for check in self._checks:
+            keys += [key for key in getattr(check, "step_keys", ()) if key not in keys]
+        return keys
+
     def checks_steps(self, step_keys):
         """True when `check_steps` can do this monitor's work from a step log
-        with these signals: the plant state logged as "state", and every
-        check with `first_event` and its `step_keys` logged."""
-        keys = set(step_keys)
-        return "state" in keys and all(
-            hasattr(check, "first_event") and keys.issuperset(check.step_keys)
-            for check in self._checks)
+        with these signals: every check has `first_event`, and `step_keys`
+        holds the monitor's."""
+        return (all(hasattr(check, "first_event") for check in self._checks)
+                and set(step_keys).issuperset(self.step_keys))
 
     def check_steps(self, t, steps):
         """The first event among new control-step samples, as the per-step
@@ -67,8 +73,7 @@ class RunMonitor:
 
         Args:
             t: the samples' times (T,), s, after those of the last call.
-            steps: step-log key → (T, k) array: "state" and the checks'
-                step_keys.
+            steps: step-log key → (T, k) array, for each of `step_keys`.
         Returns the event (also kept as self.event, with the sample's time)
         and the index of its sample; None when the samples hold none (the
         checks then stand ready for the next samples).

@@ -121,7 +121,8 @@ def simulate(built, scenario, scenario_id, *, quiet=False, monitor_every_step=No
         monitor_every_step = (scenario.simulator_config.use_error_control
                               or built.visualizer is not None
                               or not monitor.checks_steps(built.step_loggers))
-    samples = None if monitor_every_step else StepSamples(built.step_loggers)
+    samples = None if monitor_every_step else StepSamples(
+        {key: built.step_loggers[key] for key in monitor.step_keys})
     if monitor_every_step:
         simulator.set_monitor(monitor)
 
