@@ -85,6 +85,19 @@ def _is_numeric(value):
         isinstance(value, (list, tuple)) and all(isinstance(x, (int, float)) for x in value))
 
 
+def SimulatorAndMonitor(built, scenario, checks=None):
+    """A Simulator of the built diagram with the scenario's simulator_config,
+    the plant at its initial state, and the RunMonitor of the run (with
+    built.checks, or `checks`), not yet attached nor initialized."""
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    plant_context = built.plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    built.plant.SetPositionsAndVelocities(plant_context, built.initial_state)
+    speed_names = built.plant.GetVelocityNames(add_model_instance_prefix=False)
+    return simulator, RunMonitor(built.plant, plant_context, scenario.max_joint_speed,
+                                 speed_names, built.checks if checks is None else checks)
+
+
 def simulate(built, scenario, scenario_id, *, quiet=False, monitor_every_step=None):
     """Runs a built diagram for scenario.duration.
 
@@ -109,14 +122,8 @@ def simulate(built, scenario, scenario_id, *, quiet=False, monitor_every_step=No
         exception, interrupted: the run stops at the first, at any time
         including t = 0, and keeps what it recorded).
     """
-    simulator = Simulator(built.diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    simulator, monitor = SimulatorAndMonitor(built, scenario)
     root = simulator.get_mutable_context()
-    plant_context = built.plant.GetMyMutableContextFromRoot(root)
-    built.plant.SetPositionsAndVelocities(plant_context, built.initial_state)
-    speed_names = built.plant.GetVelocityNames(add_model_instance_prefix=False)
-    monitor = RunMonitor(built.plant, plant_context, scenario.max_joint_speed, speed_names,
-                         built.checks)
     if monitor_every_step is None:
         monitor_every_step = (scenario.simulator_config.use_error_control
                               or built.visualizer is not None
