@@ -25,7 +25,8 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from diagrams.metrics import control_step_metrics
 from diagrams.monitors import RunMonitor
 
-# Simulated time between progress updates (s).
+# Simulated time between progress updates and, for a run checked from its
+# control-step log, between the checks (s).
 _CHUNK = 0.25
 # Wall time after which progress is shown on a terminal (s).
 _PROGRESS_AFTER = 2.0
