@@ -7,7 +7,10 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
+from pydrake.systems.framework import DiagramBuilder
 
+from diagrams.monitors import RunMonitor
+from diagrams.planar import AddPlanarPlant
 from diagrams.run import KINDS, SCHEMAS
 from diagrams.scenario_io import load_scenario, with_duration
 from diagrams.simulate import simulate
@@ -70,3 +73,36 @@ def test_an_exception_after_a_logged_divergence_reports_the_divergence(monkeypat
     (event,) = from_log[1]["events"]
     assert event["type"] == "divergence" and event["time"] < 0.2
     assert_same_run(every_step, from_log)
+
+
+class _Check:
+    """A check for RunMonitor.check_steps that records the times it sees; with
+    `event_at`, it stops the run at that time (else it only warns)."""
+
+    def __init__(self, period, event_at=None):
+        self.period, self.step_keys, self.seen, self._event_at = period, ("state",), [], event_at
+        if event_at is None:
+            self.warnings = []
+
+    def first_event(self, t, steps):
+        for j, time in enumerate(t):
+            self.seen.append(float(time))
+            if time == self._event_at:
+                return j, {"type": "test", "message": "test event"}
+        return None
+
+
+def test_at_the_stopping_sample_only_the_checks_before_the_stopping_one_look():
+    # As the per-step monitor: after a step it calls the due checks in order and
+    # stops at the first event, so a check after the one that stops never sees
+    # that step, and one before it does; the samples after it nobody sees.
+    _, scenario = load_scenario("planar_adaptive", SCHEMAS)
+    plant, _ = AddPlanarPlant(DiagramBuilder(), scenario)
+    before, stopping, after = _Check(0.0), _Check(0.002, event_at=0.004), _Check(0.0)
+    monitor = RunMonitor(plant, plant.CreateDefaultContext(), 50.0, ["q1", "q2", "q3", "q4"],
+                         [before, stopping, after])
+    t = np.arange(8) * 1e-3
+    (event, stop) = monitor.check_steps(t, {"state": np.zeros((8, 8))})
+    assert stop == 4 and event["time"] == 0.004 and event["type"] == "test"
+    assert before.seen == list(t[:5]) and after.seen == list(t[:4])
+    assert stopping.seen == [0.0, 0.002, 0.004]
