@@ -14,16 +14,14 @@ moments, which a shared VM's load leaves the same for the three.
 """
 
 import argparse
-import time
 
 import numpy as np
 
-from common import machine
+from common import machine, stretch_cpu_times
 from diagrams.run import KINDS, SCHEMAS
 from diagrams.scenario_io import load_scenario, with_duration
-from diagrams.simulate import SimulatorAndMonitor, StepSamples
+from diagrams.simulate import STRETCH, SimulatorAndMonitor, StepSamples
 
-STRETCH = 0.25  # s simulated between log checks, as diagrams.simulate
 WAYS = ("after every step", "from the step log", "no monitor")
 
 
@@ -38,15 +36,9 @@ def stretch_costs(scenario, way, duration):
         simulator.set_monitor(monitor)
     samples = StepSamples({key: built.step_loggers[key] for key in monitor.step_keys})
     simulator.Initialize()
-    costs, t = [], 0.0
-    while t < duration - 1e-9:
-        start = time.process_time()
-        t = min(t + STRETCH, duration)
-        simulator.AdvanceTo(t)
-        if way == "from the step log":
-            assert monitor.check_steps(*samples(root)) is None
-        costs.append((time.process_time() - start) / STRETCH * 1e3)
-    return costs
+    logged = way == "from the step log"
+    return [cpu / STRETCH * 1e3 for cpu in stretch_cpu_times(
+        simulator, duration, monitor, samples if logged else None)]
 
 
 def main():

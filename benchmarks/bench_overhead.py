@@ -2,9 +2,10 @@
 
     python3 benchmarks/bench_overhead.py [--repeats 5] [--duration 2]
 
-Six diagrams, run in turn in one process (A B C … A B C …, after one warm-up
-run of each), each timed in CPU time inside Simulator.AdvanceTo and printed
-as µs per simulated ms (minimum and median over the repeats):
+Seven variants, run in turn in one process (A B C … A B C …, after one
+warm-up run of each), each advanced in 0.25 s stretches as diagrams.simulate
+does, timed in CPU time and printed as µs per simulated ms (minimum and
+median over the repeats):
 
 1. the arm's plant alone under a constant torque (fixed-step RK3 at 1 ms, the
    scenario's integrator): what Drake's integration costs;
@@ -17,13 +18,12 @@ as µs per simulated ms (minimum and median over the repeats):
 6. the same with the run monitor (diagrams.monitors.RunMonitor) as the
    Simulator's monitor, called after every step;
 7. the same with the run monitor checking the control-step log after each
-   0.25 s of the run (RunMonitor.check_steps, its CPU time counted): a run,
-   as diagrams.simulate does it for a fixed-step integrator.
+   stretch (RunMonitor.check_steps): a run, as diagrams.simulate does it for
+   a fixed-step integrator.
 """
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -33,7 +33,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 import diagrams.logs
 import diagrams.metrics
 import diagrams.planar
-from common import machine
+from common import machine, stretch_cpu_times
 from diagrams.monitors import RunMonitor
 from diagrams.simulate import StepSamples
 from diagrams.run import SCHEMAS
@@ -110,8 +110,6 @@ VARIANTS = {
     "… and the run monitor after every step": lambda s: (_project_diagram(s, True), "step"),
     "… or checking the step log (a run)": lambda s: (_project_diagram(s, True), "log"),
 }
-# Simulated time between the log checks (s), as diagrams.simulate.
-_CHUNK = 0.25
 
 
 def cpu_us_per_ms(scenario, variant, duration):
@@ -126,17 +124,11 @@ def cpu_us_per_ms(scenario, variant, duration):
     if monitored == "step":
         simulator.set_monitor(monitor)
     simulator.Initialize()
-    start = time.process_time()
+    samples = None
     if monitored == "log":
         samples = StepSamples({key: step_loggers[key] for key in monitor.step_keys})
-        t = 0.0
-        while t < duration:
-            t = min(t + _CHUNK, duration)
-            simulator.AdvanceTo(t)
-            assert monitor.check_steps(*samples(root)) is None
-    else:
-        simulator.AdvanceTo(duration)
-    return (time.process_time() - start) / (duration * 1e3) * 1e6
+    cpu = sum(stretch_cpu_times(simulator, duration, monitor, samples))
+    return cpu / (duration * 1e3) * 1e6
 
 
 def main():

@@ -1,7 +1,11 @@
-"""What the benchmarks share: a one-line description of the machine."""
+"""What the benchmarks share: a one-line description of the machine, and a
+run advanced as diagrams.simulate advances it."""
 
 import os
 import platform
+import time
+
+from diagrams.simulate import STRETCH
 
 
 def machine():
@@ -17,3 +21,19 @@ def machine():
         pass
     return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.machine()}, "
             f"Python {platform.python_version()}")
+
+
+def stretch_cpu_times(simulator, duration, monitor=None, samples=None):
+    """Advances an initialized simulator to `duration` (s) in STRETCH steps of
+    simulated time, as diagrams.simulate does; with `monitor` and `samples`
+    (a diagrams.simulate.StepSamples) the monitor checks the step log after
+    each (and must find nothing). Returns the CPU time of each stretch (s)."""
+    root, times, t = simulator.get_mutable_context(), [], 0.0
+    while t < duration - 1e-9:
+        start = time.process_time()
+        t = min(t + STRETCH, duration)
+        simulator.AdvanceTo(t)
+        if samples is not None:
+            assert monitor.check_steps(*samples(root)) is None
+        times.append(time.process_time() - start)
+    return times

@@ -27,7 +27,7 @@ from diagrams.monitors import RunMonitor
 
 # Simulated time between progress updates and, for a run checked from its
 # control-step log, between the checks (s).
-_CHUNK = 0.25
+STRETCH = 0.25
 # Wall time after which progress is shown on a terminal (s).
 _PROGRESS_AFTER = 2.0
 
@@ -145,7 +145,7 @@ def simulate(built, scenario, scenario_id, *, quiet=False, monitor_every_step=No
             start = time.perf_counter()  # the real-time factor leaves out Initialize
             found = samples and monitor.check_steps(*samples(root))
             while not found and t < scenario.duration and monitor.interrupt is None:
-                t = min(t + _CHUNK, scenario.duration)
+                t = min(t + STRETCH, scenario.duration)
                 simulator.AdvanceTo(t)
                 found = samples and monitor.check_steps(*samples(root))
                 wall = time.perf_counter() - start
