@@ -32,8 +32,8 @@ from diagrams.visualization import add_meshcat
 from systems.joint_space_controller import DriveAndSwing, MobileJointSpaceController
 from systems.mobile_manipulator import (ARM_LINK_NAMES, REFERENCE_ROBOT, URDF_PATH, WHEEL_NAMES,
                                         AddMobileManipulator, RobotDataError)
-from systems.support_forces import (SupportForces, quasi_static_support_forces,
-                                    support_matrix)
+from systems.support_forces import (SupportForces, quasi_static_support_forces, support_matrix,
+                                    tip_over_objectives)
 from systems.wheel_constraints import DEFAULT_DRIFT_RATE, WheelConstraints
 
 
@@ -208,10 +208,22 @@ def mobile_logged_ports(plant, wheels, support, actuation):
 
 
 def mobile_step_ports(support, actuation):
-    """The per-control-step signals every mobile run's metrics read
-    (diagrams.metrics): actuation, support forces and w2."""
-    return {"tau": actuation, "support_forces": support.GetOutputPort("support_forces"),
-            "tip_over_objective": support.GetOutputPort("tip_over_objective")}
+    """The per-control-step signals every mobile run logs for its metrics
+    (diagrams.metrics): actuation and support forces (w2 comes from these,
+    MOBILE_STEP_SIGNALS)."""
+    return {"tau": actuation, "support_forces": support.GetOutputPort("support_forces")}
+
+
+def _tip_over_objectives(N):
+    w2 = np.empty((len(N), 1))
+    tip_over_objectives(np.ascontiguousarray(N, dtype=float), w2)
+    return w2
+
+
+# The per-control-step signals of every mobile run computed from logged ones
+# (diagrams.simulate.BuiltDiagram.step_signals): SupportForces' w2 of the logged
+# N, to the bit what its port gives (one Python callback a step fewer).
+MOBILE_STEP_SIGNALS = {"tip_over_objective": (_tip_over_objectives, ("support_forces",))}
 
 
 def mobile_info(plant, params):
@@ -266,7 +278,7 @@ def BuildMobileOpenLoopDiagram(scenario, meshcat=None):
     return BuiltDiagram(diagram, plant, loggers, initial_state, info, checks,
                         {"wheel_constraints": wheels, "support_forces": support,
                          "controller": controller}, visualizer=visualizer,
-                        step_loggers=step_loggers)
+                        step_loggers=step_loggers, step_signals=MOBILE_STEP_SIGNALS)
 
 
 def _footprint(params):

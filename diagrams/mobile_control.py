@@ -25,8 +25,8 @@ from diagrams.mobile_multipriority import (REDUCED_SPEEDS, TASK_DIM, AddTaskRefe
                                            MultiPriority,
                                            MakeMobileMultiPriorityController,
                                            MakeMobileMultiPriorityResolver, MakeMobileRegressor)
-from diagrams.mobile import (AddMobilePlant, ConnectActuation, MobileRun, mobile_info,
-                             mobile_logged_ports, mobile_step_ports)
+from diagrams.mobile import (MOBILE_STEP_SIGNALS, AddMobilePlant, ConnectActuation, MobileRun,
+                             mobile_info, mobile_logged_ports, mobile_step_ports)
 from diagrams.monitors import (LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck,
                                MonitorStepPorts)
 from diagrams.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES,
@@ -455,10 +455,14 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
                                            scenario.singularity_threshold, "end-effector position",
                                            scenario.log_period))
     loggers = LogPorts(builder, logged, scenario.log_period, "log")
+    # The position error comes from the logged state and x_d (the references
+    # are evaluated at every step anyway), not from a Python callback a step.
     step_loggers = StepLogs(builder, {
-        "position_error": errors.GetOutputPort("position_error"),
+        "state": state, "x_d": (trajectory.GetOutputPort("references"), 0, TASK_DIM),
         "objectives": objectives.GetOutputPort("objectives"),
         **mobile_step_ports(support, actuation), **MonitorStepPorts(plant, checks)}, h)
+    step_signals = {**MOBILE_STEP_SIGNALS,
+                    "position_error": (errors.position_errors, ("state", "x_d"))}
     diagram = builder.Build()
     diagram.set_name(f"mobile_{scenario.controller.name}")
     info = mobile_info(plant, params)
@@ -470,5 +474,5 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
                         checks, {"wheel_constraints": wheels, "support_forces": support,
                                  "controller": controller},
                         {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer,
-                        step_loggers)
+                        step_loggers, step_signals)
 

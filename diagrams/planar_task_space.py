@@ -239,8 +239,10 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
                                            scenario.singularity_threshold,
                                            "end-effector position", scenario.log_period))
     loggers = LogPorts(builder, logged, scenario.log_period, "log")
+    # The position error from the logged state and x_d (as on the mobile robot).
     step_loggers = StepLogs(builder, {
-        "position_error": errors.GetOutputPort("position_error"), "tau": actuation,
+        "state": plant.get_state_output_port(),
+        "x_d": (trajectory.GetOutputPort("references"), 0, TASK_DIM), "tau": actuation,
         "objectives": objectives.GetOutputPort("objectives"),
         **MonitorStepPorts(plant, checks)}, h)
     diagram = builder.Build()
@@ -252,4 +254,5 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
                         info, checks, {"controller": controller, "objectives": objectives,
                                        **({"resolver": chain.resolver} if isinstance(g, Rannc)
                                           else {})},
-                        step_loggers=step_loggers)
+                        step_loggers=step_loggers,
+                        step_signals={"position_error": (errors.position_errors, ("state", "x_d"))})

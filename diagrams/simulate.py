@@ -74,6 +74,9 @@ class BuiltDiagram:
     log_shapes: dict = dc.field(default_factory=dict)  # results key → per-sample shape
     visualizer: object = None  # MeshcatVisualizer, when built with a Meshcat
     step_loggers: dict = dc.field(default_factory=dict)  # diagrams.metrics signals, every step
+    # Control-step signals computed after the run from logged ones: key →
+    # (f, input keys), f(*their (T, k) arrays) → (T, k') (diagrams.metrics).
+    step_signals: dict = dc.field(default_factory=dict)
 
 
 def versions():
@@ -221,8 +224,9 @@ def _samples_until(log, until):
 
 def step_metrics(built, root_context, until=None):
     """diagrams.metrics.control_step_metrics of the built diagram's
-    control-step loggers (built.step_loggers), of the samples at times ≤
-    until (s; None: all); {} without them."""
+    control-step loggers (built.step_loggers) and the signals computed from
+    them (built.step_signals), of the samples at times ≤ until (s; None:
+    all); {} without them."""
     loggers = built.step_loggers
     if not loggers:
         return {}
@@ -230,6 +234,8 @@ def step_metrics(built, root_context, until=None):
     T = min(_samples_until(log, until) for log in logs.values())
     t = next(iter(logs.values())).sample_times()[:T]
     steps = {name: log.data()[:, :T].T for name, log in logs.items()}
+    for name, (signal, keys) in built.step_signals.items():
+        steps[name] = signal(*(steps[key] for key in keys))
     return control_step_metrics(t, steps, built.info.get("objective_names", ()))
 
 

@@ -81,6 +81,27 @@ def tip_over_objective_gradient(N, dN):
     return -(2.0 / 3.0) * (d @ np.asarray(dN))
 
 
+@njit(cache=True, inline="always")
+def _w2(N):
+    """w2 of the three support forces N (SupportForces' arithmetic)."""
+    mean = 0.0
+    for i in range(3):
+        mean += N[i] / 3.0
+    w = 0.0
+    for i in range(3):
+        w -= (N[i] - mean) ** 2 / 3.0
+    return w
+
+
+@njit(cache=True)
+def tip_over_objectives(N, out):
+    """out[k, 0] = w2 of the support forces N[k] (T, 3): SupportForces'
+    ``tip_over_objective`` of each sample, to the bit (the control-step
+    metrics' w2, from the logged N)."""
+    for k in range(N.shape[0]):
+        out[k, 0] = _w2(N[k])
+
+
 # The outputs of `support_output`, by its `part` argument.
 SUPPORT_FORCES, TIP_OVER_OBJECTIVE, LIFT_OFF = 0, 1, 2
 
@@ -96,13 +117,7 @@ def support_output(wrench, C_inv, threshold, part, out):
     if part == SUPPORT_FORCES:
         out[:] = N
     elif part == TIP_OVER_OBJECTIVE:
-        mean = 0.0
-        for i in range(3):
-            mean += N[i] / 3.0
-        w = 0.0
-        for i in range(3):
-            w -= (N[i] - mean) ** 2 / 3.0
-        out[0] = w
+        out[0] = _w2(N)
     else:
         for i in range(3):
             out[i] = 1.0 if N[i] < threshold else 0.0

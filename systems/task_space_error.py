@@ -4,9 +4,10 @@
 
 with x and J from the robot's kinematics (ζ → (x, J): the closed form, tested
 against the plant, costs about 1 µs; a MobileManipulatorModel's plant context
-about 10). The metrics read the position error at every control step; each
-output is computed on its own when read (no cache entry shared by the three),
-so that read costs one callback.
+about 10). Each output is computed on its own when read (no cache entry
+shared by the three), so that a read costs one callback. The control-step
+metrics do not read the port: `position_errors` gives e_x of logged samples,
+to the bit what the port gives at them.
 """
 
 import numpy as np
@@ -71,6 +72,18 @@ class TaskSpaceError(LeafSystem):
                                      "end_effector_position")):
             self.DeclareVectorOutputPort(name, m, self._part_calc(part),
                                          {self.all_input_ports_ticket()})
+
+    def position_errors(self, states, x_d):
+        """e_x (T, m) of logged samples: states (T, nζ + nv) the plant state,
+        x_d (T, m) the desired positions; what ``position_error`` gives at
+        each, to the bit (the same kinematics and kernel)."""
+        states = np.ascontiguousarray(states, dtype=float)
+        x_d = np.ascontiguousarray(x_d, dtype=float)
+        out = np.empty_like(x_d)
+        for k in range(len(states)):
+            x, J = self._kinematics(states[k, :self._nq])
+            task_space_error_part_into(0, x, J, states[k], self._speeds, x_d[k], out[k])
+        return out
 
     def _part_calc(self, part):
         def calc(context, output):

@@ -86,14 +86,17 @@ def test_step_metrics_reads_the_built_diagrams_step_loggers():
     builder = DiagramBuilder()
     source = builder.AddSystem(HalfRateLimitCycle())
     split = source.get_output_port()
-    steps = StepLogs(builder, {"tau": split, "position_error": split}, H)
+    steps = StepLogs(builder, {"tau": split}, H)
     diagram = builder.Build()
     simulator = Simulator(diagram)
     simulator.AdvanceTo(0.1)
-    built = SimpleNamespace(step_loggers=steps, info={})
+    # A signal computed after the run from a logged one (BuiltDiagram.step_signals).
+    built = SimpleNamespace(step_loggers=steps, info={},
+                            step_signals={"position_error": (lambda tau: 1e-3 * tau, ("tau",))})
     m = step_metrics(built, simulator.get_context())
     assert m["control_steps"] == 101
     assert m["peak_torque"] == pytest.approx(550.0)  # |N| is the second column here
+    assert m["peak_position_error"] == pytest.approx(1e-3 * np.hypot(25.0, 550.0))
 
 
 def test_position_error_statistics_against_a_hand_computation():

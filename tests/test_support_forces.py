@@ -120,6 +120,30 @@ def test_tip_over_objective():
         assert tip_over_objective_gradient(N, dN)[k] == pytest.approx(fd, rel=1e-6)
 
 
+def test_tip_over_objectives_of_logged_forces_are_the_ports_to_the_bit():
+    """tip_over_objectives (the control-step metrics' w2, from the logged N)
+    gives at each sample what SupportForces' tip_over_objective port gives,
+    and the plain formula to round-off."""
+    from systems.support_forces import tip_over_objectives
+    support = SupportForces()
+    context = support.CreateDefaultContext()
+    rng = np.random.default_rng(4)
+    wrenches = rng.normal([300.0, 5.0, 60.0], [50.0, 20.0, 20.0], size=(9, 3))
+    N = np.array([support.GetOutputPort("support_forces").Eval(_fixed(support, context, w))
+                  for w in wrenches])
+    w2 = np.empty((9, 1))
+    tip_over_objectives(N, w2)
+    for wrench, value, forces in zip(wrenches, w2, N):
+        port = support.GetOutputPort("tip_over_objective").Eval(_fixed(support, context, wrench))
+        np.testing.assert_array_equal(port, value)
+        assert value[0] == pytest.approx(tip_over_objective(forces), rel=1e-14)
+
+
+def _fixed(support, context, wrench):
+    support.GetInputPort("ground_wrench").FixValue(context, wrench)
+    return context
+
+
 def test_quasi_static_forces_and_gradient():
     model = MobileManipulatorModel()
     rng = np.random.default_rng(21)

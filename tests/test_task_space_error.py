@@ -34,3 +34,23 @@ def test_outputs_are_the_errors_and_the_position(robot):
         system.GetInputPort("references").FixValue(context, references)
         np.testing.assert_array_equal(system.GetOutputPort("velocity_error").Eval(context),
                                       expected["velocity_error"])
+
+
+@pytest.mark.parametrize("robot", ["mobile", "planar"])
+def test_position_errors_of_logged_samples_are_the_ports_to_the_bit(robot):
+    """position_errors (what the control-step metrics read, from the logged
+    state and x_d) gives at each sample what the position_error port gives."""
+    if robot == "mobile":
+        kinematics, nq, speeds, m = ClosedFormKinematics(), 8, np.arange(3, 8), 3
+    else:
+        kinematics, nq, speeds, m = PlanarArmModel(PAPER_ARM).kinematics, 4, np.arange(4), 2
+    system = TaskSpaceError(kinematics, nq, nq, speeds, task_dim=m)
+    context = system.CreateDefaultContext()
+    rng = np.random.default_rng(3)
+    states, references = rng.normal(size=(7, 2 * nq)), rng.normal(size=(7, 3 * m))
+    errors = system.position_errors(states, references[:, :m])
+    assert errors.shape == (7, m)
+    for state, reference, error in zip(states, references, errors):
+        system.GetInputPort("plant_state").FixValue(context, state)
+        system.GetInputPort("references").FixValue(context, reference)
+        np.testing.assert_array_equal(system.GetOutputPort("position_error").Eval(context), error)
