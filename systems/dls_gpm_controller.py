@@ -62,9 +62,9 @@ The law is written for any robot model with MobileManipulatorModel's
 interface (MODEL_INTERFACE): on the planar arm (systems.planar_arm_model)
 x is the tip position (2), S̄ = I and the objective is e.g. manipulability.
 
-One control step sets the model's state once (`MobileManipulatorModel`):
-x, J, J̇q̇, M and τ_g share the plant's position kinematics, and V̄ q̇_dls
-costs two more bias evaluations at shifted velocities. Its kernels
+One control step sets the model's state once (`MobileManipulatorModel`:
+one compiled call over the plant's tree gives x, J, J̇q̇, M and τ_g), and
+V̄ q̇_dls costs one more (the tree's bias at two shifted velocities). Its kernels
 (`dls_gpm_step`, `dls_gpm_torque_into`) write straight into the discrete
 state's two vectors.
 """

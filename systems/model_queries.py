@@ -3,10 +3,11 @@ controllers (systems.mobile_manipulator_model.MobileManipulatorModel,
 systems.planar_arm_model.PlanarArmModel): set the state, then evaluate.
 
 A model provides plant, context (its own), set_state(ζ, q̇=None), which
-sets the context and the reduced speeds _qdot and clears the cached mass
-matrix _M, and the calc_* methods at the state set (which may return its
-scratch buffers); the queries at a given state here return arrays that stay
-valid after the next call. `set_plant_state` and `calc_task_kinematics`
+sets the state and the reduced speeds _qdot (and clears the cached mass
+matrix _M, for a model that uses this mixin's calc_mass_matrix), and the
+calc_* methods at the state set (which may return its scratch buffers); the
+queries at a given state here return arrays that stay valid after the next
+call. `set_plant_state` and `calc_task_kinematics`
 here are the plain compositions a model may replace by faster ones giving
 the same numbers.
 """

@@ -30,7 +30,7 @@ with q̇ = v and revolute joints). dM̄/dt − 2V̄ is then skew too.
 
 Plain functions of φ = ξ[2] and the wheel data r (radius) and b (half
 track), compiled with numba; `MobileManipulatorModel` evaluates them with
-the plant's terms.
+the terms of the plant's compiled tree (systems.rigid_body_tree).
 """
 
 import math

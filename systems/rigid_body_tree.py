@@ -26,6 +26,11 @@ and back from the leaves, f_k = F_k + Σ f_child, n_k = N_k + c_k × F_k +
 Σ (n_child + (o_child − o_k) × f_child), τ_k = z_k · n_k (revolute) or z_k · f_k
 (prismatic). h is one pass with v, v̇ = 0 and the base acceleration −g; M is
 the sum of the links' centre-of-mass Jacobian terms (`tree_mass_matrix`).
+The same pass gives the plant's terms one by one: τ_g with q̇ = q̈ = 0 and the
+base acceleration +g (`tree_gravity_forces`), C(q, v) v with q̈ = 0 and none
+(`tree_bias_term`); and, along the ancestors of a point fixed in a link, the
+point's position, translational Jacobian and bias acceleration J̇ v
+(`tree_point_kinematics`, the point from `TreeModel.point_in_link`).
 
 The same tree gives the Slotine–Li regressor (`tree_regressor`),
 
@@ -112,6 +117,7 @@ class TreeModel:
         self.carries_body = np.array([len(parts) > 0 for parts in lumped])
         self.damping = joint_damping(plant)
         self.num_parameters = NUM_LINK_PARAMETERS * n + n
+        self._frame_of = frame_of
 
     @staticmethod
     def _add_joint(joint, context, rows, frame_of, lumped):
@@ -152,6 +158,17 @@ class TreeModel:
             central = spatial.Shift(spatial.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
             lumped[link].append((spatial.get_mass(), X_LB @ spatial.get_com(),
                                  R_LB @ central @ R_LB.T))
+
+    def point_in_link(self, frame):
+        """(link index, p_L (3), m): the origin of `frame` (a Frame of the
+        plant, fixed to a body) as a point of the link its body is lumped into,
+        p_L in the link's frame, for `tree_point_kinematics`. ValueError for a
+        frame on a body welded to the world (it has no link)."""
+        link, X_LB = self._frame_of[frame.body().index()]
+        if link < 0:
+            raise ValueError(f"TreeModel: frame {frame.name()!r} is on a body welded to the "
+                             f"world")
+        return link, (X_LB @ frame.GetFixedPoseInBodyFrame()).translation().copy()
 
     def inertial_parameters(self):
         """The plant's θ (10 n + n): per link, in velocity order, [m, m c_x,
@@ -309,6 +326,85 @@ def tree_rnea(links, o, z, c, inertia, qd, qdd, base_acceleration, tau, f, m):
                 m[parent, a] += m[k, a]
                 d[a] = o[k, a] - o[parent, a]
             _cross_add(d, f[k], m[parent], 1.0)
+
+
+@njit(cache=True)
+def tree_gravity_forces(links, o, z, c, inertia, gravity, tau_g):
+    """τ_g(q) (n; N m or N), the plant's CalcGravityGeneralizedForces:
+    `tree_rnea` with q̇ = q̈ = 0 and the base acceleration +g (linear in it:
+    −g gives −τ_g), from `tree_kinematics`' o, z, c, inertia."""
+    n = tau_g.shape[0]
+    zero = np.zeros(n)
+    tree_rnea(links, o, z, c, inertia, zero, zero, gravity, tau_g, np.empty((n, 3)),
+              np.empty((n, 3)))
+
+
+@njit(cache=True)
+def tree_bias_term(links, o, z, c, inertia, v, out):
+    """C(q, v) v (n; N m or N), the plant's CalcBiasTerm (no gravity, no joint
+    damping): `tree_rnea` with q̈ = 0 and no base acceleration."""
+    n = v.shape[0]
+    tree_rnea(links, o, z, c, inertia, v, np.zeros(n), np.zeros(3), out, np.empty((n, 3)),
+              np.empty((n, 3)))
+
+
+@njit(cache=True)
+def tree_point_kinematics(links, R, o, z, v, link, p_L, p, J, Jdot_v):
+    """Of the point at p_L (3, m; in the frame of link `link`) fixed in that
+    link, from `tree_kinematics`' R, o, z and the velocities v (n), into the
+    outputs: its world position p (3, m), its translational Jacobian J (3, n)
+    with ṗ = J v, and its bias acceleration J̇ v (3, m/s²), the acceleration
+    at v̇ = 0.
+
+    J's columns: for the link and its ancestors i, z_i × (p − o_i) (revolute)
+    or z_i (prismatic); zero for the others. J̇ v: `tree_rnea`'s forward pass
+    along the ancestors with q̈ = 0 and no base acceleration, giving the link's
+    ω, α and a, then a_p = a + α × r + ω × (ω × r), r = p − o_link."""
+    n = v.shape[0]
+    for a in range(3):
+        s = o[link, a]
+        for e in range(3):
+            s += R[link, a, e] * p_L[e]
+        p[a] = s
+    J[:, :] = 0.0
+    chain = np.empty(n, dtype=np.int64)  # the link, then its ancestors
+    count, k = 0, link
+    while k >= 0:
+        chain[count] = k
+        count += 1
+        k = int(links[k, _PARENT])
+    w, al, ac = np.zeros(3), np.zeros(3), np.zeros(3)  # ω, α, a of the parent, then the link
+    d, wd = np.empty(3), np.empty(3)
+    for i in range(count - 1, -1, -1):
+        k = chain[i]
+        parent = int(links[k, _PARENT])
+        if parent >= 0:  # a_k = a_p + α_p × d + ω_p × (ω_p × d)
+            for a in range(3):
+                d[a] = o[k, a] - o[parent, a]
+                wd[a] = 0.0
+            _cross_add(al, d, ac, 1.0)
+            _cross_add(w, d, wd, 1.0)
+            _cross_add(w, wd, ac, 1.0)
+        if links[k, _KIND] == REVOLUTE:
+            for a in range(3):
+                d[a] = p[a] - o[k, a]
+            J[0, k] = z[k, 1] * d[2] - z[k, 2] * d[1]
+            J[1, k] = z[k, 2] * d[0] - z[k, 0] * d[2]
+            J[2, k] = z[k, 0] * d[1] - z[k, 1] * d[0]
+            _cross_add(w, z[k], al, v[k])  # α_k = α_p + ω_p × z_k q̇_k
+            for a in range(3):
+                w[a] += z[k, a] * v[k]
+        else:
+            for a in range(3):
+                J[a, k] = z[k, a]
+            _cross_add(w, z[k], ac, 2.0 * v[k])
+    for a in range(3):
+        d[a] = p[a] - o[link, a]
+        Jdot_v[a] = ac[a]
+        wd[a] = 0.0
+    _cross_add(al, d, Jdot_v, 1.0)
+    _cross_add(w, d, wd, 1.0)
+    _cross_add(w, wd, Jdot_v, 1.0)
 
 
 @njit(cache=True)

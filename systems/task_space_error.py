@@ -2,12 +2,11 @@
 
     e_x = x − x_d,   ė_x = ẋ − ẋ_d = J(ζ) q̇ − ẋ_d
 
-with x and J from the robot's kinematics (ζ → (x, J): the closed form, tested
-against the plant, costs about 1 µs; a MobileManipulatorModel's plant context
-about 10). Each output is computed on its own when read (no cache entry
-shared by the three), so that a read costs one callback. The control-step
-metrics do not read the port: `position_errors` gives e_x of logged samples,
-to the bit what the port gives at them.
+with x and J from the robot's kinematics (ζ → (x, J), e.g. the closed form,
+tested against the plant, about 1 µs). Each output is computed on its own
+when read (no cache entry shared by the three), so that a read costs one
+callback. The control-step metrics do not read the port: `position_errors`
+gives e_x of logged samples, to the bit what the port gives at them.
 """
 
 import numpy as np

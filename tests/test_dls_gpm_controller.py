@@ -151,7 +151,7 @@ def test_qdot_dls_range_and_null_space_parts():
 
 def test_one_state_setting_gives_the_per_call_methods(model):
     """set_state once, then every calc_*: what the methods of ζ (and q̇) give,
-    also after V̄w (which shifts the context's velocities) and in any order."""
+    also after V̄w (the bias at shifted velocities) and in any order."""
     stepped = MobileManipulatorModel()
     rng = np.random.default_rng(4)
     for _ in range(5):

@@ -322,21 +322,28 @@ def test_robot_data_must_agree_with_the_urdf():
         dataclasses.replace(REFERENCE_ROBOT, half_track=0.3).check_against_plant(plant)
 
 
-def test_the_models_one_pass_methods_give_the_plain_compositions(model):
-    """set_plant_state, calc_task_kinematics and calc_reduced_velocity_product
-    (compiled steps, their matrix products numba's np.dot, i.e. BLAS as
-    numpy's @) give what the plant's terms composed with numpy give, to
-    round-off (on this project's machine to the bit, which the DLS runs'
-    unchanged results rest on: benchmarks/compare_results.py checks those;
-    numba's and numpy's BLAS may differ elsewhere)."""
+def test_the_models_compiled_terms_are_the_plants(model):
+    """set_plant_state, then the DLS-GPM step's calc_* (compiled, from the
+    tree) and calc_reduced_dynamics, give the plant's terms composed with
+    numpy on another context, to round-off (1e-12 of each quantity's size);
+    afterwards the model's context, which the centre of mass reads, is at the
+    state set; and set_plant_state is set_state(ζ, ζ̇[3:8])."""
     from pydrake.multibody.tree import JacobianWrtVariable
     from systems.mobile_manipulator import END_EFFECTOR_FRAME
-    from systems.nonholonomic_kinematics import (reduced_velocity_matrix_rate_times,
+    from systems.nonholonomic_kinematics import (reduce_dynamics,
+                                                 reduced_velocity_matrix_rate_times,
                                                  reduced_velocity_product_into)
     from systems.rigid_body_tree import joint_damping
+
+    def assert_close(actual, expected):
+        np.testing.assert_allclose(actual, expected, rtol=0.0,
+                                   atol=1e-12 * max(np.abs(expected).max(), 1e-300))
+
     plant = model.plant
     context = plant.CreateDefaultContext()
     E, W, zero = plant.GetFrameByName(END_EFFECTOR_FRAME), plant.world_frame(), np.zeros(3)
+    P = plant.GetBodyByName("platform").body_frame()
+    D = joint_damping(plant)
     rng = np.random.default_rng(11)
     for _ in range(40):
         zeta = random_zeta(rng)
@@ -344,8 +351,10 @@ def test_the_models_one_pass_methods_give_the_plain_compositions(model):
         w = rng.normal(size=5) * 20
         model.set_plant_state(state)
         x, J, Jdot_qdot = (a.copy() for a in model.calc_task_kinematics())
+        M, tau_g = model.calc_mass_matrix().copy(), model.calc_gravity_generalized_forces().copy()
         V_bar_w = model.calc_reduced_velocity_product(w).copy()
-        # The same terms, composed with numpy on another context.
+        M_bar, V_bar_qdot, G_bar = model.calc_reduced_dynamics()
+        # The plant's terms, composed with numpy on another context.
         S, qdot = reduced_velocity_matrix(zeta), state[11:].copy()
         v = S @ qdot
         plant.SetPositionsAndVelocities(context, np.concatenate([zeta, v]))
@@ -355,22 +364,37 @@ def test_the_models_one_pass_methods_give_the_plain_compositions(model):
         reduced_velocity_matrix_rate_times(zeta[2], qdot, qdot, R, B, Sdot)
         bias = plant.CalcBiasTranslationalAcceleration(context, JacobianWrtVariable.kV, E,
                                                        zero, W, W)[:, 0] + J_zeta @ Sdot
-        np.testing.assert_array_equal(x, E.CalcPoseInWorld(context).translation())
-        np.testing.assert_allclose(J, J_zeta @ S, rtol=1e-13, atol=1e-13)
-        np.testing.assert_allclose(Jdot_qdot, bias, rtol=1e-13, atol=1e-12)
-        M, u = plant.CalcMassMatrix(context), S @ w
+        assert_close(x, plant.CalcPointsPositions(context, E, zero, W)[:, 0])
+        assert_close(J, J_zeta @ S)
+        assert_close(Jdot_qdot, bias)
+        assert_close(M, plant.CalcMassMatrix(context))
+        assert_close(tau_g, plant.CalcGravityGeneralizedForces(context))
+        expected = [np.empty((5, 5)), np.empty(5), np.empty(5)]
+        reduce_dynamics(plant.CalcMassMatrix(context), plant.CalcBiasTerm(context),
+                        plant.CalcGravityGeneralizedForces(context), D, S, Sdot, v, *expected)
+        for actual, reference in zip((M_bar, V_bar_qdot, G_bar), expected):
+            assert_close(actual, reference)
+        u = S @ w
         plant.SetVelocities(context, v + u)
         b_plus = plant.CalcBiasTerm(context)
         plant.SetVelocities(context, v - u)
         b_minus = plant.CalcBiasTerm(context)
         reduced_velocity_matrix_rate_times(zeta[2], qdot, w, R, B, Sdot)
         expected = np.empty(5)
-        reduced_velocity_product_into(M, S, Sdot, b_plus, b_minus, joint_damping(plant), u,
-                                      expected)
-        np.testing.assert_allclose(V_bar_w, expected, rtol=1e-13, atol=1e-11)
+        reduced_velocity_product_into(plant.CalcMassMatrix(context), S, Sdot, b_plus, b_minus,
+                                      D, u, expected)
+        assert_close(V_bar_w, expected)
+        # The model's context holds [ζ; S̄ q̇] when read, and the centre of mass is there.
+        np.testing.assert_allclose(plant.GetPositionsAndVelocities(model.context),
+                                   np.concatenate([zeta, v]), rtol=1e-15, atol=1e-15)
+        plant.SetVelocities(context, v)
+        p_WCm = plant.CalcCenterOfMassPositionInWorld(context)
+        np.testing.assert_allclose(model.calc_centre_of_mass_in_platform(),
+                                   P.CalcPoseInWorld(context).inverse() @ p_WCm, atol=1e-14)
         # set_plant_state is set_state(ζ, ζ̇[3:8]).
         model.set_state(zeta, qdot)
         np.testing.assert_array_equal(model.calc_task_kinematics()[2], Jdot_qdot)
+        np.testing.assert_array_equal(model.calc_reduced_velocity_product(w), V_bar_w)
 
 
 def test_closed_form_kinematics_matches_the_plant():
