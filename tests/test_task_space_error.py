@@ -9,14 +9,18 @@ from systems.planar_arm_model import PlanarArmModel
 from systems.task_space_error import TaskSpaceError
 
 
+def _robot(robot):
+    """(kinematics, nζ, reduced speed indices, m) of the mobile robot or the planar arm."""
+    if robot == "mobile":
+        return ClosedFormKinematics(), 8, np.arange(3, 8), 3
+    return PlanarArmModel(PAPER_ARM).kinematics, 4, np.arange(4), 2
+
+
 @pytest.mark.parametrize("robot", ["mobile", "planar"])
 def test_outputs_are_the_errors_and_the_position(robot):
     """e_x = x − x_d, ė_x = J q̇ − ẋ_d (numpy's @, to the bit) and x, each port on its
     own; the references' ẍ_d rows are not read."""
-    if robot == "mobile":
-        kinematics, nq, speeds, m = ClosedFormKinematics(), 8, np.arange(3, 8), 3
-    else:
-        kinematics, nq, speeds, m = PlanarArmModel(PAPER_ARM).kinematics, 4, np.arange(4), 2
+    kinematics, nq, speeds, m = _robot(robot)
     system = TaskSpaceError(kinematics, nq, nq, speeds, task_dim=m)
     context = system.CreateDefaultContext()
     rng = np.random.default_rng(2)
@@ -40,10 +44,7 @@ def test_outputs_are_the_errors_and_the_position(robot):
 def test_position_errors_of_logged_samples_are_the_ports_to_the_bit(robot):
     """position_errors (what the control-step metrics read, from the logged
     state and x_d) gives at each sample what the position_error port gives."""
-    if robot == "mobile":
-        kinematics, nq, speeds, m = ClosedFormKinematics(), 8, np.arange(3, 8), 3
-    else:
-        kinematics, nq, speeds, m = PlanarArmModel(PAPER_ARM).kinematics, 4, np.arange(4), 2
+    kinematics, nq, speeds, m = _robot(robot)
     system = TaskSpaceError(kinematics, nq, nq, speeds, task_dim=m)
     context = system.CreateDefaultContext()
     rng = np.random.default_rng(3)
