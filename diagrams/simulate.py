@@ -234,8 +234,8 @@ def step_metrics(built, root_context, until=None):
     T = min(_samples_until(log, until) for log in logs.values())
     t = next(iter(logs.values())).sample_times()[:T]
     steps = {name: log.data()[:, :T].T for name, log in logs.items()}
-    for name, (signal, keys) in built.step_signals.items():
-        steps[name] = signal(*(steps[key] for key in keys))
+    for name, (derive, keys) in built.step_signals.items():
+        steps[name] = derive(*(steps[key] for key in keys))
     return control_step_metrics(t, steps, built.info.get("objective_names", ()))
 
 
