@@ -15,6 +15,8 @@ time derivative of q̇_r(q(t), t) along the motion, by a central difference in
 the direction (q̇, ẋ_d, ẍ_d): both sides are evaluated in the same batched call.
 """
 
+import bisect
+
 import numpy as np
 from numba import njit
 from pydrake.systems.framework import LeafSystem
@@ -144,7 +146,8 @@ class MultiPriorityResolver(LeafSystem):
 
     Args:
         kinematics: callable q (B, n) → (x (B, Σm), J (B, Σm, n)), the stacked
-            task values and Jacobians, highest priority first.
+            task values and Jacobians, highest priority first; one with a
+            method into(q, x, J) that writes them in place is called that way.
         task_dims: m_i of each task.
         gains: Λ_i of each task (diagonal, m_i entries or a scalar), 1/s.
         num_joints: n, the speeds q̇ the tasks are resolved in (J_i is m_i × n).
@@ -202,9 +205,13 @@ class MultiPriorityResolver(LeafSystem):
                 np.asarray(projector_damping, dtype=float)))
         self._damping_sq = np.square(np.asarray(damping if damping is not None else np.zeros(k),
                                                 dtype=float))
-        self._damping_start = np.asarray(
+        start = np.asarray(
             damping_start_times if damping_start_times is not None else np.zeros(k), dtype=float)
-        self._damping_scheduled = bool(np.any(self._damping_start > 0.0))
+        # The λ_i² in force (those whose start time has passed, t ≥ 0) from 0
+        # and from each positive start time on; the time picks one by bisection.
+        self._damping_switches = sorted({float(t) for t in start if t > 0.0})
+        self._damping_schedule = [np.where(t >= start, self._damping_sq, 0.0)
+                                  for t in [0.0, *self._damping_switches]]
 
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * self._nq)
         self._references_port = self.DeclareVectorInputPort("references", 3 * m_total)
@@ -215,9 +222,9 @@ class MultiPriorityResolver(LeafSystem):
 
     def _calc_resolution(self, context, output):
         state = self._state_port.Eval(context)
-        damping_sq = self._damping_sq
-        if self._damping_scheduled:
-            damping_sq = np.where(context.get_time() >= self._damping_start, damping_sq, 0.0)
+        damping_sq = self._damping_schedule[
+            bisect.bisect_right(self._damping_switches, context.get_time())
+            if self._damping_switches else 0]
         self._resolution.into(state, self._references_port.Eval(context), damping_sq,
                               output.get_mutable_value())
 
@@ -248,6 +255,16 @@ class TaskResolution:
         self._q_batch = np.empty((3, nq))
         self._xdot_c = np.empty((3, int(sum(task_dims))))
         self._qd_r = np.empty((3, num_joints))
+        # A kinematics with into(q, x, J) writes the batch's x and J in place.
+        self._kinematics_into = getattr(kinematics, "into", None)
+        self._x = np.empty((3, int(sum(task_dims))))
+        self._J = np.empty((3, int(sum(task_dims)), num_joints))
+        if self._kinematics_into is not None:  # the compiled kernels do not check sizes
+            x, J = kinematics(self._q_batch * 0.0)
+            if x.shape != self._x.shape or J.shape != self._J.shape:
+                raise ValueError(f"kinematics gives x {x.shape[1:]} and J {J.shape[1:]} per "
+                                 f"configuration; the tasks {list(task_dims)} on {num_joints} "
+                                 f"joints need {self._x.shape[1:]} and {self._J.shape[1:]}")
 
     def into(self, state, references, damping_sq, out):
         """The resolution vector (`resolution_layout`) into out.
@@ -258,7 +275,11 @@ class TaskResolution:
             damping_sq: λ_i² of each task.
         """
         perturb_along(state, self._h, self._q_batch)
-        x, J = self._kinematics(self._q_batch)
+        if self._kinematics_into is not None:
+            x, J = self._x, self._J
+            self._kinematics_into(self._q_batch, x, J)
+        else:
+            x, J = self._kinematics(self._q_batch)
         resolve_into(self._chiaverini, J, x, references, self._gain, self._h, self._offsets,
                      damping_sq, self._projector_damping_sq, self._m1, self._xdot_c, self._qd_r,
                      out)

@@ -266,8 +266,12 @@ class PlanarTaskKinematics:
         B, n = q.shape
         x = np.empty((B, len(self._J_const)))
         J = np.empty((B, len(self._J_const), n))
-        planar_task_kinematics(q, self.lengths, self._J_const, self._position_rows, x, J)
+        self.into(q, x, J)
         return x, J
+
+    def into(self, q, x, J):
+        """x (B, Σm) and J (B, Σm, n) written in place."""
+        planar_task_kinematics(q, self.lengths, self._J_const, self._position_rows, x, J)
 
 
 class PlanarRegressor:

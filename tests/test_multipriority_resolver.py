@@ -155,3 +155,31 @@ def test_resolver_system_ports():
     # at rest, q̇_r = J_A⁻¹ Λ (x_d − x) (Σm = n: every task met)
     np.testing.assert_allclose(resolver.GetOutputPort("qdot_r").Eval(context),
                                np.linalg.solve(J[0], [5, 5, 4, 4] * (x_d - x[0])), rtol=1e-9)
+
+
+def test_damping_applies_from_its_start_time():
+    """λ_i from damping_start_times on, every other task exact: the system's
+    q̇_r before, at and after each start time equals TaskResolution's with
+    the λ² in force written out by hand."""
+    damping, start = [0.0, 0.3, 0.2], [0.0, 2.0, 5.0]
+    resolver = MultiPriorityResolver(kinematics, DIMS, [[5, 5], [4], [4]], 4, damping=damping,
+                                     damping_start_times=start)
+    resolution = TaskResolution(kinematics, "recursive", DIMS, np.array([5.0, 5, 4, 4]), 4)
+    context = resolver.CreateDefaultContext()
+    state = np.array([0.87, 1.7, -1.6, 0.85, 0.1, -0.2, 0.3, 0.0])
+    references = rng.normal(size=12)
+    resolver.GetInputPort("plant_state").FixValue(context, state)
+    resolver.GetInputPort("references").FixValue(context, references)
+    for t, started in [(0.0, [1, 0, 0]), (1.999, [1, 0, 0]), (2.0, [1, 1, 0]),
+                       (4.0, [1, 1, 0]), (5.0, [1, 1, 1]), (9.0, [1, 1, 1])]:
+        context.SetTime(t)
+        in_force = np.square(damping) * np.array(started)
+        expected = resolution(state, references, in_force)["qdot_r"]
+        np.testing.assert_array_equal(resolver.GetOutputPort("qdot_r").Eval(context), expected)
+
+
+def test_kinematics_written_in_place_must_fit_the_tasks():
+    """A kinematics with into() (written in place by compiled code) whose rows
+    are not the tasks' is refused when the resolver is built."""
+    with pytest.raises(ValueError, match=r"kinematics gives x \(4,\)"):
+        MultiPriorityResolver(kinematics, [2, 1], [[5, 5], [4]], 4)
