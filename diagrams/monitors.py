@@ -286,9 +286,14 @@ class LoopMarginCheck:
     def __init__(self, model, resolver, plant, reduced_speeds, row_names, gains, h, period):
         self._model, self._resolver, self._plant = model, resolver, plant
         self._port = None if resolver is None else resolver.GetOutputPort("J_E")
-        # What check_steps reads, and what a builder logs every step for it.
+        # What check_steps reads, and what a builder logs every step for it:
+        # J_E as the last n² entries of extended_task, which the controller
+        # evaluates every step anyway (the J_E port would be one more Python
+        # callback a step).
         self.step_keys = ("state",) if resolver is None else ("state", "J_E")
-        self.step_ports = {} if resolver is None else {"J_E": self._port}
+        n = len(gains)
+        self.step_ports = {} if resolver is None else {
+            "J_E": (resolver.GetOutputPort("extended_task"), 5 * n, 5 * n + n * n)}
         self._identity = np.eye(len(gains))
         self._space = "x_E" if resolver is not None else "q̇"
         self._speeds = plant.num_positions() + np.asarray(reduced_speeds, dtype=int)
