@@ -45,6 +45,7 @@ from systems.end_effector_trajectory import (EndEffectorPath, EndEffectorTraject
                                              end_effector_path)
 from systems.fuzzy_self_motion_planner import DISTRIBUTIONS
 from systems.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
+from systems.closed_form_objectives import OBJECTIVE_KINDS, ClosedFormObjectives
 from systems.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI
 from systems.mobile_manipulator_model import MobileManipulatorModel
 from systems.multipriority_resolver import resolution_layout
@@ -256,12 +257,13 @@ def check_start(scenario):
                             f"{scenario.singularity_threshold:g}")
 
 
-def objective_model(model, kinematics):
+def objective_model(model, kinematics, quasi_static=None):
     """The robot's callables for the secondary objectives: closed-form
     kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
-    from the quasi-static centre-of-mass model,
-    systems.support_forces.QuasiStaticSupport.tip_over_gradient)."""
-    quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
+    from the quasi-static centre-of-mass model quasi_static, by default
+    systems.support_forces.QuasiStaticSupport with the closed-form centre of mass)."""
+    if quasi_static is None:
+        quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
     params = model.params
     return ObjectiveModel(
         num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
@@ -306,18 +308,31 @@ def MakeObjectiveSet(scenario, objectives=None):
             systems.secondary_objectives). Default: the scenario's list.
     Raises:
         ScenarioError naming the objectives field for a spec that cannot be built.
+
+    When every entry is a spec of w1 or w2, the set evaluates them by one
+    compiled call (systems.closed_form_objectives; the same results to the bit).
     """
     params = scenario.robot.parameters()
-    robot = objective_model(MobileManipulatorModel(params), ClosedFormKinematics(params))
-    built = []
+    model, kinematics = MobileManipulatorModel(params), ClosedFormKinematics(params)
+    centre_of_mass = ClosedFormCentreOfMass(params)
+    quasi_static = QuasiStaticSupport(model, centre_of_mass)
+    robot = objective_model(model, kinematics, quasi_static)
+    built, from_specs = [], True
     for entry in scenario.objectives if objectives is None else objectives:
         if isinstance(entry, (str, *OBJECTIVE_SPECS.values())):
             try:
                 entry, = build_objectives([entry], robot).objectives
             except ValueError as e:
                 raise ScenarioError(f"field 'objectives': {e}") from None
+        else:
+            from_specs = False
         built.append(entry)
-    return ObjectiveSet(built, NUM_REDUCED)
+    names = [o.name for o in built]
+    compiled = None
+    if from_specs and set(names) <= set(OBJECTIVE_KINDS) and len(set(names)) == len(names):
+        w1_safe = next((o.w1_safe for o in built if o.name == "manipulability"), 0.0)
+        compiled = ClosedFormObjectives(names, w1_safe, kinematics, centre_of_mass, quasi_static)
+    return ObjectiveSet(built, NUM_REDUCED, compiled=compiled)
 
 
 def _add_multipriority(builder, scenario, measured, trajectory, resolver, controller):

@@ -58,19 +58,20 @@ class ClosedFormKinematics:
         if params.arm_base[1] != 0.0:
             raise RobotDataError("arm_base", "must lie on the platform's x-z plane for the "
                                  "closed-form kinematics")
-        self._geometry = np.array([params.arm_base[0], params.arm_base[2], *params.link_lengths,
-                                   params.wheel_radius, params.half_track])
+        # [a_x, a_z, h1, l2, l3, r, b], as `arm_on_base_kinematics` takes it.
+        self.geometry = np.array([params.arm_base[0], params.arm_base[2], *params.link_lengths,
+                                  params.wheel_radius, params.half_track])
 
     def __call__(self, zeta):
         x, J = np.empty(3), np.empty((3, NUM_REDUCED))
-        arm_on_base_kinematics(np.ascontiguousarray(zeta, dtype=float), self._geometry, x, J)
+        arm_on_base_kinematics(np.ascontiguousarray(zeta, dtype=float), self.geometry, x, J)
         return x, J
 
     def jacobian_derivatives(self, zeta):
         """dJ (5, 3, 5), dJ[k] = ∂J/∂q_k: the derivative of J along ζ̇ = S̄ e_k."""
         dJ = np.empty((NUM_REDUCED, 3, NUM_REDUCED))
         arm_on_base_jacobian_derivatives(np.ascontiguousarray(zeta, dtype=float),
-                                         self._geometry, dJ)
+                                         self.geometry, dJ)
         return dJ
 
 
@@ -148,11 +149,12 @@ class ClosedFormCentreOfMass:
         m0 = sum(m for m, _ in fixed)
         centre = sum(m * p for m, p in fixed) / m0
         self.mass = m0 + params.link_masses[1] + params.link_masses[2]
-        self._masses = np.array([m0, params.link_masses[1], params.link_masses[2]])
-        self._points = np.array([*centre, params.arm_base[0], params.arm_base[2] + h1, l2, l3])
+        # The masses and points of `arm_on_base_centre_of_mass`.
+        self.masses = np.array([m0, params.link_masses[1], params.link_masses[2]])
+        self.points = np.array([*centre, params.arm_base[0], params.arm_base[2] + h1, l2, l3])
 
     def __call__(self, zeta):
         com, jacobian = np.empty(3), np.empty((3, NUM_REDUCED))
-        arm_on_base_centre_of_mass(np.ascontiguousarray(zeta, dtype=float), self._masses,
-                                   self._points, com, jacobian)
+        arm_on_base_centre_of_mass(np.ascontiguousarray(zeta, dtype=float), self.masses,
+                                   self.points, com, jacobian)
         return com, jacobian

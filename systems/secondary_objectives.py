@@ -448,13 +448,20 @@ def build_objectives(specs, model):
 
 
 class ObjectiveSet:
-    """The ordered objectives of a scenario, evaluated together."""
+    """The ordered objectives of a scenario, evaluated together.
 
-    def __init__(self, objectives, num_reduced):
+    compiled: optionally, a callable (ζ, N, w, G, u) that writes what
+    `evaluate` computes from the objects, to the bit, in one call (e.g.
+    systems.closed_form_objectives.ClosedFormObjectives for the paper's
+    objectives of the reference robot); `evaluate_into` then uses it.
+    """
+
+    def __init__(self, objectives, num_reduced, compiled=None):
         self.objectives = list(objectives)
         self.names = [o.name for o in self.objectives]
         self.num_reduced = int(num_reduced)
         self.needs_support_forces = any(o.needs_support_forces for o in self.objectives)
+        self.compiled = compiled
 
     def __len__(self):
         return len(self.objectives)
@@ -488,11 +495,23 @@ class ObjectiveSet:
         """
         n_s = len(self.objectives)
         w, G, u = np.empty(n_s), np.empty((n_s, self.num_reduced)), np.empty(n_s)
+        self.evaluate_into(zeta, support_forces, w, G, u)
+        return w, G, u
+
+    def evaluate_into(self, zeta, support_forces, w, G, u):
+        """`evaluate` into w (n_s), G (n_s, n) and u (n_s), by the compiled
+        evaluation if the set has one."""
+        if self.compiled is not None:
+            self.compiled(zeta, support_forces, w, G, u)
+        else:
+            self.evaluate_objects_into(zeta, support_forces, w, G, u)
+
+    def evaluate_objects_into(self, zeta, support_forces, w, G, u):
+        """`evaluate` into w, G and u from the objects (never the compiled evaluation)."""
         for i, objective in enumerate(self.objectives):
             w[i], G[i] = objective(zeta, support_forces)
             u[i] = objective.margin(zeta, w[i], support_forces)
         _zero_round_off(w, G, GRADIENT_ZERO_TOL)
-        return w, G, u
 
 
 @njit(cache=True)
@@ -559,7 +578,9 @@ class SecondaryObjectives(LeafSystem):
             self.DeclareVectorOutputPort("objectives", n_s, self._calc_values,
                                          {self.all_input_ports_ticket()})
         DeclareCachedOutputs(self, "evaluation", self._calc, {self.all_input_ports_ticket()},
-                             parts)
+                             parts, model_value=(np.zeros(n_s), np.zeros(n_s * n),
+                                                 np.zeros(n_s)))
+        self._gradient_shape = (n_s, n)
         if len(set(self.objective_names)) != n_s:
             raise ValueError(f"SecondaryObjectives: the objectives' names must be distinct, "
                              f"got {self.objective_names}")
@@ -575,8 +596,8 @@ class SecondaryObjectives(LeafSystem):
     def _calc(self, context, abstract_value):
         zeta = self._state_port.Eval(context)[:self._nq]
         N = self._support_port.Eval(context) if self._objectives.needs_support_forces else None
-        w, G, u = self._objectives.evaluate(zeta, N)
-        abstract_value.set_value((w, G.ravel(), u))
+        w, G, u = abstract_value.get_mutable_value()
+        self._objectives.evaluate_into(zeta, N, w, G.reshape(self._gradient_shape), u)
 
     def _gradient_output(self, i):
         objective_set = self._objectives

@@ -133,15 +133,17 @@ class QuasiStaticSupport:
 
     def __init__(self, model, centre_of_mass=None):
         self._centre_of_mass = centre_of_mass or model.centre_of_mass_and_jacobian_in_platform
-        self._C_inv = np.linalg.inv(support_matrix(model.params.contact_points))
+        self.support_matrix_inverse = np.linalg.inv(support_matrix(model.params.contact_points))
         self._mass = model.plant.CalcTotalMass(model.context)
         self._gravity = model.params.gravity
+        self.weight = self._mass * self._gravity  # m g (N)
 
     def __call__(self, zeta):
         com, com_jacobian = self._centre_of_mass(zeta)
-        return (quasi_static_support_forces(com, self._mass, self._gravity, self._C_inv),
+        C_inv = self.support_matrix_inverse
+        return (quasi_static_support_forces(com, self._mass, self._gravity, C_inv),
                 quasi_static_support_force_gradient(com_jacobian, self._mass, self._gravity,
-                                                    self._C_inv))
+                                                    C_inv))
 
     def tip_over_gradient(self, zeta):
         """∂w2/∂q (5) of the quasi-static w2, in one compiled step (every
@@ -149,8 +151,8 @@ class QuasiStaticSupport:
         N_qs and ∂N_qs/∂q is the same quantity, rounded differently)."""
         com, com_jacobian = self._centre_of_mass(zeta)
         out = np.empty(com_jacobian.shape[1])
-        quasi_static_tip_over_gradient(com, com_jacobian, self._mass * self._gravity,
-                                       self._C_inv, out)
+        quasi_static_tip_over_gradient(com, com_jacobian, self.weight,
+                                       self.support_matrix_inverse, out)
         return out
 
 
