@@ -7,7 +7,9 @@ in both trees in turn (A B A B …, `--repeats` times, each run a fresh
 process with its tree first on PYTHONPATH, `--duration` s simulated, no
 plots), and prints the median and range of each tree's real-time factor and
 their ratio. Interleaving keeps the load of a shared machine the same for
-both. Each process first runs the scenario for 0.05 s (numba loads or
+both; with `--together` each pair of runs goes at the same time, one process
+per core, for a machine whose speed drifts within seconds (a noisy VM: the
+two runs of a pair then see the same moment). Each process first runs the scenario for 0.05 s (numba loads or
 compiles its kernels at their first call, inside AdvanceTo), then the
 measured run: steady-state speed, as a sweep's runs see it. A warm-up
 process per tree and scenario (numba's cache) is not counted either.
@@ -74,19 +76,38 @@ print(f"advance cpu {spent[0]:.6f} s, simulated {spent[1]:.6f} s")
 """
 
 
-def real_time_factor(tree, scenario, duration, out):
-    """One measured run of `python -m diagrams` in `tree`, after a warm-up run
-    in the same process: (its printed real-time factor, simulated time over
-    CPU time in Simulator.AdvanceTo)."""
+def start_run(tree, scenario, duration, out):
+    """Starts one measured run of `python -m diagrams` in `tree`, after a
+    warm-up run in the same process; `finish_run` waits for it."""
     env = dict(os.environ, PYTHONPATH=str(tree))
-    done = subprocess.run([sys.executable, "-c", DRIVER, scenario, str(duration), str(out)],
-                          cwd=tree, env=env, capture_output=True, text=True)
-    measured = done.stdout.partition("measured run:")[2]
+    return tree, scenario, subprocess.Popen(
+        [sys.executable, "-c", DRIVER, scenario, str(duration), str(out)], cwd=tree, env=env,
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish_run(run):
+    """(its printed real-time factor, simulated time over CPU time in
+    Simulator.AdvanceTo) of a run `start_run` started."""
+    tree, scenario, process = run
+    stdout, stderr = process.communicate()
+    measured = stdout.partition("measured run:")[2]
     match, cpu = FACTOR.search(measured), CPU.search(measured)
     if match is None or cpu is None:
         raise RuntimeError(f"{tree.name}: {scenario}: no real-time factor in its output:\n"
-                           f"{done.stdout}{done.stderr}")
+                           f"{stdout}{stderr}")
     return float(match.group(1)), float(cpu.group(2)) / float(cpu.group(1))
+
+
+def real_time_factors(trees, scenario, duration, out, together):
+    """One run per tree (name → path), in turn or, with together, at the
+    same time (one process per core: both see the machine's load of the
+    moment); name → (wall, CPU real-time factor)."""
+    if together:
+        runs = {name: start_run(tree, scenario, duration, out / name) for name, tree in
+                trees.items()}
+        return {name: finish_run(run) for name, run in runs.items()}
+    return {name: finish_run(start_run(tree, scenario, duration, out / name))
+            for name, tree in trees.items()}
 
 
 def main():
@@ -97,6 +118,10 @@ def main():
                                                            "mm_dls_gpm_tuned"])
     parser.add_argument("--duration", type=float, default=3.0, help="s simulated per run")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--together", action="store_true",
+                        help="run the two trees' processes at the same time, one per core "
+                             "(on a machine whose speed drifts, each pair then sees the same "
+                             "load); needs two idle cores")
     args = parser.parse_args()
     print(machine())
     with tempfile.TemporaryDirectory() as tmp:
@@ -108,21 +133,22 @@ def main():
             rows = []
             for scenario in args.scenarios:
                 factors = {name: [] for name in trees}
-                for name, tree in trees.items():  # warm-up: numba's cache
-                    real_time_factor(tree, scenario, 0.05, Path(tmp) / "out")
+                real_time_factors(trees, scenario, 0.05, Path(tmp), False)  # numba's cache
                 for _ in range(args.repeats):
-                    for name, tree in trees.items():
-                        factors[name].append(real_time_factor(tree, scenario, args.duration,
-                                                              Path(tmp) / "out"))
+                    pair = real_time_factors(trees, scenario, args.duration, Path(tmp),
+                                             args.together)
+                    for name in trees:
+                        factors[name].append(pair[name])
                 rows.append((scenario, factors))
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(other)], cwd=ROOT,
                            capture_output=True)
-    print(f"\nreal-time factor, median (range) of {args.repeats} interleaved runs of "
+    how = "simultaneous pairs of" if args.together else "interleaved"
+    print(f"\nreal-time factor, median (range) of {args.repeats} {how} runs of "
           f"{args.duration:g} s: wall (as the run prints it) and CPU (in AdvanceTo)\n")
     print(f"| scenario | this tree, wall | {args.commit}, wall | ratio | this tree, CPU | "
-          f"{args.commit}, CPU | ratio |")
-    print("|---|---|---|---|---|---|---|")
+          f"{args.commit}, CPU | ratio | CPU ratio of each pair |")
+    print("|---|---|---|---|---|---|---|---|")
     for scenario, factors in rows:
         cells = []
         for kind in (0, 1):
@@ -131,6 +157,8 @@ def main():
             cells += [f"{statistics.median(f):.2f} ({min(f):.2f}–{max(f):.2f})"
                       for f in (mine, theirs)]
             cells.append(f"{statistics.median(mine) / statistics.median(theirs):.2f}")
+        pairs = [a / b for a, b in zip(mine, theirs)]
+        cells.append(f"{statistics.median(pairs):.2f} ({min(pairs):.2f}–{max(pairs):.2f})")
         print(f"| {scenario} | " + " | ".join(cells) + " |")
 
 
