@@ -25,7 +25,7 @@ from numba import njit
 from systems.closed_form_kinematics import (arm_on_base_centre_of_mass,
                                             arm_on_base_jacobian_derivatives,
                                             arm_on_base_kinematics)
-from systems.mobile_manipulator import NUM_POSITIONS, NUM_REDUCED
+from systems.mobile_manipulator import NUM_REDUCED
 from systems.secondary_objectives import (GRADIENT_ZERO_TOL, _manipulability_kernel,
                                           _zero_round_off)
 from systems.support_forces import quasi_static_tip_over_gradient
@@ -92,10 +92,14 @@ class ClosedFormObjectives:
         self._geometry = kinematics.geometry
         self._com_masses, self._com_points = centre_of_mass.masses, centre_of_mass.points
         self._mg, self._C_inv = quasi_static.weight, quasi_static.support_matrix_inverse
+        self._no_support_forces = np.zeros(3)  # N for a set without w2, which reads none
 
     def __call__(self, zeta, support_forces, w, G, u):
-        """w, ∂w/∂q (n_s, 5) and u at ζ (nζ) and N (3), into the arrays given."""
-        closed_form_objectives_into(zeta[:NUM_POSITIONS], support_forces, self._kinds,
+        """w, ∂w/∂q (n_s, 5) and u at ζ (nζ) and N (3; None without w2), into
+        the arrays given."""
+        if support_forces is None:
+            support_forces = self._no_support_forces
+        closed_form_objectives_into(zeta, support_forces, self._kinds,
                                     self._w1_safe, self._geometry, self._com_masses,
                                     self._com_points, self._mg, self._C_inv, GRADIENT_ZERO_TOL,
                                     2.0, w, G, u)

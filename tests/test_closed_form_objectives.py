@@ -78,11 +78,13 @@ def test_unknown_objectives_and_bad_w1_safe_are_refused():
         ClosedFormObjectives(["manipulability"], 0.0, None, None, None)
 
 
-def test_the_system_gives_the_objects_results():
+@pytest.mark.parametrize("specs", [SPECS, SPECS[:1]], ids=["w1, w2", "w1 alone"])
+def test_the_system_gives_the_objects_results(specs):
     """SecondaryObjectives over the compiled set and over the same objects
-    without it: the same outputs to the bit."""
-    compiled = MakeObjectiveSet(_scenario(SPECS))
-    plain = MakeObjectiveSet(_scenario(SPECS))
+    without it: the same outputs to the bit (w1 alone: the system passes no
+    support forces)."""
+    compiled = MakeObjectiveSet(_scenario(specs))
+    plain = MakeObjectiveSet(_scenario(specs))
     plain.compiled = None
     rng = np.random.default_rng(3)
     state, N = np.concatenate([rng.uniform(-1, 1, 8), rng.uniform(-1, 1, 8)]), [150.0, 90.0, 40.0]
