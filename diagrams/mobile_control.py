@@ -328,7 +328,7 @@ def MakeObjectiveSet(scenario, objectives=None):
             from_specs = False
         built.append(entry)
     names = [o.name for o in built]
-    compiled = None
+    compiled = None  # (one w1_safe: at most one manipulability objective)
     if from_specs and set(names) <= set(OBJECTIVE_KINDS) and len(set(names)) == len(names):
         w1_safe = next((o.w1_safe for o in built if o.name == "manipulability"), 0.0)
         compiled = ClosedFormObjectives(names, w1_safe, kinematics, centre_of_mass, quasi_static)
