@@ -57,6 +57,20 @@ def multipriority_control_step(Y, a_hat, s, Ms, e1, J1, K, k1, a_true, Gamma, h,
     return V
 
 
+@njit(cache=True)
+def control_step_from_resolution(Y, a_hat, s, Ms, resolution, num_task_rows, m1, K, k1, a_true,
+                                 Gamma, h, adaptive, tau, a_next):
+    """`multipriority_control_step` with x̃_1 and J_1 read from the resolver's
+    resolution vector [q̇_r; q̈_r; x − x_d; J_1 row-major] (num_task_rows = Σm
+    rows of x − x_d; systems.multipriority_resolver.resolution_layout)."""
+    n = s.shape[0]
+    e1 = resolution[2 * n:2 * n + m1]
+    start = 2 * n + num_task_rows
+    J1 = resolution[start:start + m1 * n].reshape((m1, n))
+    return multipriority_control_step(Y, a_hat, s, Ms, e1, J1, K, k1, a_true, Gamma, h,
+                                      adaptive, tau, a_next)
+
+
 class MultiPriorityController(LeafSystem):
     """Theorem 1 (mode "nonlinear", â fixed) or Theorem 2 (mode "adaptive").
 
@@ -127,8 +141,7 @@ class MultiPriorityController(LeafSystem):
         self._Y_values = np.empty((n, len(self._a)))
 
         k = main_task_dim if num_task_rows is None else int(num_task_rows)
-        self._e1 = slice(2 * n, 2 * n + main_task_dim)
-        self._J1 = slice(2 * n + k, 2 * n + k + main_task_dim * n)
+        self._k = k
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * self._nq)
         self._resolution_port = self.DeclareVectorInputPort(
             "resolution", 2 * n + k + main_task_dim * n)
@@ -174,7 +187,7 @@ class MultiPriorityController(LeafSystem):
             Y = self._Y(q, qd, qd_r, r[n:2 * n])
             Ms = self._Y.mass_times(q, s, self._G_true)
         z = discrete_state.get_mutable_value(self._z_index)
-        z[-1] = multipriority_control_step(
-            Y, z, s, Ms, r[self._e1], r[self._J1].reshape(self._m1, n), self._K, self._k1,
-            self._a, self._Gamma, self._h if step is None else step, self._adaptive,
+        z[-1] = control_step_from_resolution(
+            Y, z, s, Ms, r, self._k, self._m1, self._K, self._k1, self._a, self._Gamma,
+            self._h if step is None else step, self._adaptive,
             discrete_state.get_mutable_value(self._tau_index), z)

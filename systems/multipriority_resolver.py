@@ -22,7 +22,7 @@ from numba import njit
 from pydrake.systems.framework import LeafSystem
 
 from systems.cached_outputs import DeclareVectorOutputParts
-from systems.small_linalg import damped_right_pinv, matmul_into
+from systems.small_linalg import damped_right_pinv, damped_right_pinv_into, matmul_into
 
 RESOLVER_METHODS = ("recursive", "chiaverini")
 
@@ -47,12 +47,18 @@ def resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r, projector_damping_sq
     """
     B, M, n = J.shape
     k = offsets.shape[0] - 1
-    N = np.empty((n, n))
-    Jt = np.empty((M, n))
-    P = np.empty((n, M))
-    P_exact = np.empty((n, M))
-    proj = np.empty((n, n))
-    residual = np.empty(M)
+    # One scratch for N, J̃, J̃^♯ (two), the projector's J̃^♯ J̃, the residual and
+    # the pseudo-inverses' Gram matrix.
+    work = np.empty(2 * n * n + 3 * M * n + M + M * M)
+    N = work[:n * n].reshape((n, n))
+    proj = work[n * n:2 * n * n].reshape((n, n))
+    o = 2 * n * n
+    Jt = work[o:o + M * n].reshape((M, n))
+    P = work[o + M * n:o + 2 * M * n].reshape((n, M))
+    P_exact = work[o + 2 * M * n:o + 3 * M * n].reshape((n, M))
+    o += 3 * M * n
+    residual = work[o:o + M]
+    gram = work[o + M:]
     for b in range(B):
         qd = qd_r[b]
         qd[:] = 0.0
@@ -69,7 +75,7 @@ def resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r, projector_damping_sq
                 for p in range(n):
                     s -= Ji[a, p] * qd[p]
                 residual[a] = s
-            damped_right_pinv(Jt[:m], damping_sq[i], P[:, :m])
+            damped_right_pinv_into(Jt[:m], damping_sq[i], gram, P[:, :m])
             for c in range(n):
                 for a in range(m):
                     qd[c] += P[c, a] * residual[a]
@@ -78,7 +84,7 @@ def resolve_recursive(J, xdot_c, offsets, damping_sq, qd_r, projector_damping_sq
                 if damping_sq[i] == lam_sq:
                     matmul_into(P[:, :m], Jt[:m], proj)
                 else:
-                    damped_right_pinv(Jt[:m], lam_sq, P_exact[:, :m])
+                    damped_right_pinv_into(Jt[:m], lam_sq, gram, P_exact[:, :m])
                     matmul_into(P_exact[:, :m], Jt[:m], proj)
                 N -= proj
 
@@ -147,7 +153,8 @@ class MultiPriorityResolver(LeafSystem):
     Args:
         kinematics: callable q (B, n) → (x (B, Σm), J (B, Σm, n)), the stacked
             task values and Jacobians, highest priority first; one with a
-            method into(q, x, J) that writes them in place is called that way.
+            method into_along(state, h, q, x, J) (the batch of `perturb_along`
+            and its x and J, in place) is called that way.
         task_dims: m_i of each task.
         gains: Λ_i of each task (diagonal, m_i entries or a scalar), 1/s.
         num_joints: n, the speeds q̇ the tasks are resolved in (J_i is m_i × n).
@@ -223,7 +230,8 @@ class MultiPriorityResolver(LeafSystem):
     def _calc_resolution(self, context, output):
         state = self._state_port.Eval(context)
         damping_sq = self._damping_schedule[
-            bisect.bisect_right(self._damping_switches, context.get_time())]
+            bisect.bisect_right(self._damping_switches, context.get_time())
+            if self._damping_switches else 0]
         self._resolution.into(state, self._references_port.Eval(context), damping_sq,
                               output.get_mutable_value())
 
@@ -254,11 +262,12 @@ class TaskResolution:
         self._q_batch = np.empty((3, nq))
         self._xdot_c = np.empty((3, int(sum(task_dims))))
         self._qd_r = np.empty((3, num_joints))
-        # A kinematics with into(q, x, J) writes the batch's x and J in place.
-        self._kinematics_into = getattr(kinematics, "into", None)
+        # A kinematics with into_along(state, h, q, x, J) makes the batch q
+        # (as perturb_along) and writes its x and J in place, in one call.
+        self._kinematics_along = getattr(kinematics, "into_along", None)
         self._x = np.empty((3, int(sum(task_dims))))
         self._J = np.empty((3, int(sum(task_dims)), num_joints))
-        if self._kinematics_into is not None:  # the compiled kernels do not check sizes
+        if self._kinematics_along is not None:  # the compiled kernels do not check sizes
             x, J = kinematics(self._q_batch * 0.0)
             if x.shape != self._x.shape or J.shape != self._J.shape:
                 raise ValueError(f"kinematics gives x {x.shape[1:]} and J {J.shape[1:]} per "
@@ -273,11 +282,11 @@ class TaskResolution:
             references: [x_d; ẋ_d; ẍ_d] (3 Σm).
             damping_sq: λ_i² of each task.
         """
-        perturb_along(state, self._h, self._q_batch)
-        if self._kinematics_into is not None:
+        if self._kinematics_along is not None:
             x, J = self._x, self._J
-            self._kinematics_into(self._q_batch, x, J)
+            self._kinematics_along(state, self._h, self._q_batch, x, J)
         else:
+            perturb_along(state, self._h, self._q_batch)
             x, J = self._kinematics(self._q_batch)
         resolve_into(self._chiaverini, J, x, references, self._gain, self._h, self._offsets,
                      damping_sq, self._projector_damping_sq, self._m1, self._xdot_c, self._qd_r,

@@ -28,8 +28,8 @@ from numba import njit
 
 # planar_arm_urdf(PAPER_ARM), written out (a test checks that they agree).
 URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "planar_4dof.urdf"
-# The end-effector link, welded at the tip of the last link.
-END_EFFECTOR_LINK = "end_effector"
+# The end-effector frame, at the tip of the last link (a Drake <frame>, no body).
+END_EFFECTOR_FRAME = "end_effector"
 # Link colours of the URDF's visuals, base to tip (repeated after the eighth).
 LINK_COLORS = ("0.85 0.33 0.10 1", "0.93 0.69 0.13 1", "0.47 0.67 0.19 1", "0.30 0.75 0.93 1",
                "0.49 0.18 0.56 1", "0.64 0.08 0.18 1", "0.00 0.45 0.74 1", "0.60 0.60 0.60 1")
@@ -73,7 +73,9 @@ def planar_arm_urdf(arm=PAPER_ARM):
     """The URDF text of an arm (PlanarArmParameters): robot "planar_<n>dof",
     links link1 … link<n> on continuous joints joint1 … joint<n> about z
     (joint i + 1 at the tip of link i), each joint with a transmission, and
-    the link END_EFFECTOR_LINK welded at the tip of link n."""
+    the frame END_EFFECTOR_FRAME at the tip of link n (Drake's URDF extension: a
+    frame, not a massless link on a weld, which would add a body to every
+    dynamics evaluation; a payload of a ModelError is welded to it)."""
     n = arm.num_links
     for name in ("masses", "inertias", "friction"):
         if len(getattr(arm, name)) != n:
@@ -124,12 +126,8 @@ def planar_arm_urdf(arm=PAPER_ARM):
             "    <mechanicalReduction>1</mechanicalReduction>",
             "  </transmission>"]
         parent, offset = f"link{i}", _number(l)
-    lines += [f'  <link name="{END_EFFECTOR_LINK}"/>',
-              '  <joint name="end_effector_weld" type="fixed">',
-              f'    <parent link="{parent}"/>',
-              f'    <child link="{END_EFFECTOR_LINK}"/>',
-              f'    <origin xyz="{offset} 0 0"/>',
-              "  </joint>",
+    lines += [f'  <frame name="{END_EFFECTOR_FRAME}" link="{parent}" xyz="{offset} 0 0" '
+              'rpy="0 0 0"/>',
               "</robot>"]
     return "\n".join(lines) + "\n"
 
@@ -139,13 +137,13 @@ def AddPlanarArm(plant, model_error=None, arm=PAPER_ARM):
     Finalize) and returns its model instance.
 
     model_error: an optional systems.model_error.ModelError for this plant
-    only (scale factors for link_names(n), the payload at END_EFFECTOR_LINK);
+    only (scale factors for link_names(n), the payload at END_EFFECTOR_FRAME);
     None parses the URDF as it is.
     """
     from systems.model_error import AddModelsFromTextWithError  # Drake: only for the plant
 
     (instance,) = AddModelsFromTextWithError(plant, planar_arm_urdf(arm),
-                                             link_names(arm.num_links), END_EFFECTOR_LINK,
+                                             link_names(arm.num_links), END_EFFECTOR_FRAME,
                                              model_error)
     return instance
 
@@ -204,22 +202,18 @@ def planar_task_kinematics(q, lengths, J_const, position_rows, x, J):
                 J[b, r, j] = J_const[r, j]
                 s += J_const[r, j] * q[b, j]
             x[b, r] = s
-        if position_rows.shape[0] == 0:
-            continue
-        theta = 0.0
-        px = np.empty(n)  # l_i cos θ_i
-        py = np.empty(n)  # l_i sin θ_i
-        for j in range(n):
-            theta += q[b, j]
-            px[j] = lengths[j] * np.cos(theta)
-            py[j] = lengths[j] * np.sin(theta)
         for r in position_rows:
-            # ∂x/∂q_j = −Σ_{i≥j} l_i sin θ_i, ∂y/∂q_j = Σ_{i≥j} l_i cos θ_i
+            theta = 0.0
+            for j in range(n):  # l_j cos θ_j and l_j sin θ_j, in the rows they sum into
+                theta += q[b, j]
+                J[b, r + 1, j] = lengths[j] * np.cos(theta)
+                J[b, r, j] = lengths[j] * np.sin(theta)
+            # ∂x/∂q_j = −Σ_{i≥j} l_i sin θ_i, ∂y/∂q_j = Σ_{i≥j} l_i cos θ_i (tip first, in place)
             sx = 0.0
             sy = 0.0
             for j in range(n - 1, -1, -1):
-                sx += px[j]
-                sy += py[j]
+                sx += J[b, r + 1, j]
+                sy += J[b, r, j]
                 J[b, r, j] = -sy
                 J[b, r + 1, j] = sx
             x[b, r] = sx
@@ -266,12 +260,27 @@ class PlanarTaskKinematics:
         B, n = q.shape
         x = np.empty((B, len(self._J_const)))
         J = np.empty((B, len(self._J_const), n))
-        self.into(q, x, J)
+        planar_task_kinematics(q, self.lengths, self._J_const, self._position_rows, x, J)
         return x, J
 
-    def into(self, q, x, J):
-        """x (B, Σm) and J (B, Σm, n) written in place."""
-        planar_task_kinematics(q, self.lengths, self._J_const, self._position_rows, x, J)
+    def into_along(self, state, h, q, x, J):
+        """The batch q (3, n) = [y, y + h ẏ, y − h ẏ] of state = [y; ẏ] and its
+        x (3, Σm) and J (3, Σm, n), written in place in one compiled call (what
+        systems.multipriority_resolver.TaskResolution evaluates at each step)."""
+        planar_task_kinematics_along(state, h, self.lengths, self._J_const, self._position_rows,
+                                     q, x, J)
+
+
+@njit(cache=True)
+def planar_task_kinematics_along(state, h, lengths, J_const, position_rows, q, x, J):
+    """q ← [y, y + h ẏ, y − h ẏ] (3, n) for state = [y; ẏ] (2 n), then
+    `planar_task_kinematics` of that batch into x and J."""
+    n = q.shape[1]
+    for i in range(n):
+        q[0, i] = state[i]
+        q[1, i] = state[i] + h * state[n + i]
+        q[2, i] = state[i] - h * state[n + i]
+    planar_task_kinematics(q, lengths, J_const, position_rows, x, J)
 
 
 class PlanarRegressor:
@@ -328,16 +337,26 @@ class PlanarRegressor:
         planar_control_terms(self._G, metric, state, resolution, s, Y, Ms)
 
 
+@njit(cache=True, inline="always")
+def _cumsum_into(v, out):
+    """out = np.cumsum(v), the same additions in the same order, into out."""
+    c = 0.0
+    for i in range(v.shape[0]):
+        c += v[i]
+        out[i] = c
+
+
 @njit(cache=True)
 def planar_regressor(G, q, qd, qd_r, qdd_r, Y):
     """Y (n, 5n − 2) into the output; G the (4n − 2, n, n) parameter metrics."""
     n = q.shape[0]
     P = G.shape[0]
-    theta = np.cumsum(q)
-    theta_d = np.cumsum(qd)
-    omega = np.cumsum(qd_r)  # T q̇_r
-    alpha = np.cumsum(qdd_r)  # T q̈_r
-    W = np.empty((n, n))
+    work = np.empty((4 + n, n))  # θ = T q, θ̇ = T q̇, ω = T q̇_r, α = T q̈_r, then W
+    theta, theta_d, omega, alpha, W = work[0], work[1], work[2], work[3], work[4:]
+    _cumsum_into(q, theta)
+    _cumsum_into(qd, theta_d)
+    _cumsum_into(qd_r, omega)
+    _cumsum_into(qdd_r, alpha)
     for k in range(n):
         for l in range(n):
             d = theta[k] - theta[l]
@@ -372,8 +391,10 @@ def planar_control_terms(G, metric, state, resolution, s, Y, Ms):
 def planar_mass_times(metric, q, w, out):
     """out = M(q) w = Tᵀ (metric ∘ cos(θ_k − θ_l)) T w."""
     n = q.shape[0]
-    theta = np.cumsum(q)
-    Tw = np.cumsum(w)
+    work = np.empty((2, n))
+    theta, Tw = work[0], work[1]
+    _cumsum_into(q, theta)
+    _cumsum_into(w, Tw)
     tail = 0.0
     for k in range(n - 1, -1, -1):
         s = 0.0

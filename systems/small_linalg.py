@@ -103,8 +103,16 @@ def damped_right_pinv(A, damping_sq, out):
     λ = 0) it falls back to the SVD pseudo-inverse (`svd_pinv_into`), which
     is A^† in every case.
     """
+    m = A.shape[0]
+    damped_right_pinv_into(A, damping_sq, np.empty(m * m), out)
+
+
+@njit(cache=True)
+def damped_right_pinv_into(A, damping_sq, work, out):
+    """`damped_right_pinv` with the scratch `work` (at least m² entries,
+    overwritten) for A Aᵀ + λ² I: no allocation but in the SVD fallback."""
     m, n = A.shape
-    G = np.empty((m, m))  # A Aᵀ + λ² I, then its Cholesky factor in place
+    G = work[:m * m].reshape((m, m))  # A Aᵀ + λ² I, then its Cholesky factor in place
     gram_into(A, G)
     for i in range(m):
         G[i, i] += damping_sq

@@ -124,7 +124,7 @@ def test_no_error_gives_the_nominal_plant_bit_for_bit():
               MakeMobileManipulatorPlant(P, ModelError(link_mass_scale=[1.0, 1.0, 1.0])),
               parsed(URDF_PATH, nominal_text)]  # the rewritten text is lossless
     planar_text = urdf_with_model_error(planar_arm.URDF_PATH.read_text(), planar_arm.link_names(4),
-                                        planar_arm.END_EFFECTOR_LINK, ModelError())
+                                        planar_arm.END_EFFECTOR_FRAME, ModelError())
     planar = [planar_plant(), planar_plant(ModelError()), parsed(planar_arm.URDF_PATH, planar_text)]
     for reference, plants in [(parsed(URDF_PATH), mobile),
                               (parsed(planar_arm.URDF_PATH), planar)]:

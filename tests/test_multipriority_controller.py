@@ -6,7 +6,8 @@ import pytest
 
 from diagrams.run import run_scenario
 from diagrams.simulate import load_results
-from systems.multipriority_controller import multipriority_control_step
+from systems.multipriority_controller import (control_step_from_resolution,
+                                              multipriority_control_step)
 from systems.planar_arm import PAPER_ARM, PlanarRegressor, lumped_parameters
 
 rng = np.random.default_rng(3)
@@ -29,6 +30,25 @@ def test_control_step_is_the_paper_law():
                                          tau, a_next)
     np.testing.assert_array_equal(a_next, a_hat)
     assert V_fixed == pytest.approx(0.5 * k1 * e1 @ e1 + 0.5 * s @ Ms, rel=1e-12)
+
+
+def test_control_step_reads_the_resolution_vector():
+    """control_step_from_resolution (what the controller calls) reads x̃_1 and
+    J_1 where resolution_layout puts them, and gives the kernel's τ, â and V
+    bit for bit."""
+    n, k, m1 = 4, 4, 2
+    r = rng.normal(size=2 * n + k + m1 * n)
+    Y, a_hat, a, Gamma = rng.normal(size=(4, 18)), *rng.uniform(0.1, 2, size=(3, 18))
+    s, Ms, K = rng.normal(size=(3, 4))
+    tau, a_next, tau_ref, a_ref = np.empty(4), np.empty(18), np.empty(4), np.empty(18)
+    V = control_step_from_resolution(Y, a_hat, s, Ms, r, k, m1, K, 1.5, a, Gamma, 1e-3, True,
+                                     tau, a_next)
+    V_ref = multipriority_control_step(Y, a_hat, s, Ms, r[2 * n:2 * n + m1],
+                                       r[2 * n + k:].reshape(m1, n), K, 1.5, a, Gamma, 1e-3,
+                                       True, tau_ref, a_ref)
+    assert V == V_ref
+    np.testing.assert_array_equal(tau, tau_ref)
+    np.testing.assert_array_equal(a_next, a_ref)
 
 
 def test_exact_model_cancels_dynamics():

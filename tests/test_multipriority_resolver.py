@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from systems.multipriority_resolver import (MultiPriorityResolver, TaskResolution,
-                                            resolution_layout, resolve_chiaverini,
-                                            resolve_recursive)
+                                            perturb_along, resolution_layout,
+                                            resolve_chiaverini, resolve_recursive)
 from systems.planar_arm import PAPER_ARM, PlanarTaskKinematics
-from systems.small_linalg import damped_right_pinv
+from systems.small_linalg import damped_right_pinv, damped_right_pinv_into
 
 rng = np.random.default_rng(7)
 TASKS = [("end_effector_position", 0), ("link_angle", 4), ("joint_angle", 1)]
@@ -178,8 +178,34 @@ def test_damping_applies_from_its_start_time():
         np.testing.assert_array_equal(resolver.GetOutputPort("qdot_r").Eval(context), expected)
 
 
+def test_kinematics_along_the_motion_is_the_batch_then_its_kinematics():
+    """PlanarTaskKinematics.into_along (one compiled call, what the resolver
+    uses) gives bit for bit the batch of perturb_along and that batch's x, J."""
+    state, h = rng.normal(size=8), 1e-6
+    q, x, J = np.full((3, 4), np.nan), np.full((3, 4), np.nan), np.full((3, 4, 4), np.nan)
+    kinematics.into_along(state, h, q, x, J)
+    q_batch = np.empty((3, 4))
+    perturb_along(state, h, q_batch)
+    x_batch, J_batch = kinematics(q_batch)
+    np.testing.assert_array_equal(q, q_batch)
+    np.testing.assert_array_equal(x, x_batch)
+    np.testing.assert_array_equal(J, J_batch)
+
+
+def test_damped_pinv_into_a_scratch_is_the_same():
+    """damped_right_pinv_into with a larger scratch full of garbage gives
+    damped_right_pinv's result bit for bit, the SVD fallback included."""
+    A = rng.normal(size=(2, 4))
+    singular = np.vstack([A[0], 2 * A[0]])
+    for matrix, lam_sq in [(A, 0.0), (A, 0.04), (singular, 0.0)]:
+        expected, P = np.empty((4, 2)), np.empty((4, 2))
+        damped_right_pinv(matrix, lam_sq, expected)
+        damped_right_pinv_into(matrix, lam_sq, np.full(9, np.nan), P)
+        np.testing.assert_array_equal(P, expected)
+
+
 def test_kinematics_written_in_place_must_fit_the_tasks():
-    """A kinematics with into() (written in place by compiled code) whose rows
+    """A kinematics with into_along() (written in place by compiled code) whose rows
     are not the tasks' is refused when the resolver is built."""
     with pytest.raises(ValueError, match=r"kinematics gives x \(4,\)"):
         MultiPriorityResolver(kinematics, [2, 1], [[5, 5], [4]], 4)

@@ -9,7 +9,7 @@ from pydrake.multibody.tree import (FixedOffsetFrame, JacobianWrtVariable, Revol
 from pydrake.math import RigidTransform
 
 from systems.planar_arm import (PAPER_ARM, URDF_PATH, PlanarArmParameters, PlanarRegressor,
-                                PlanarTaskKinematics, lumped_parameters)
+                                PlanarTaskKinematics, _cumsum_into, lumped_parameters)
 
 rng = np.random.default_rng(20261212)
 
@@ -157,6 +157,25 @@ def test_regressor_general_number_of_links(n):
     expected = plant.CalcMassMatrix(context) @ a_r + plant_coriolis(plant, context, v, v_r)
     np.testing.assert_allclose(PlanarRegressor(lengths)(q, v, v_r, a_r) @ a, expected,
                                atol=1e-9, rtol=0)
+
+
+def test_end_effector_is_a_frame_at_the_tip_not_a_body():
+    """No massless body on a weld (it would cost every dynamics evaluation):
+    the plant has the world and the links, the end effector is a frame."""
+    plant, _ = paper_plant()
+    assert plant.num_bodies() == 1 + PAPER_ARM.num_links
+    frame = plant.GetFrameByName("end_effector")
+    assert frame.body().name() == f"link{PAPER_ARM.num_links}"
+    np.testing.assert_array_equal(frame.GetFixedPoseInBodyFrame().translation(),
+                                  [PAPER_ARM.lengths[-1], 0.0, 0.0])
+
+
+def test_running_sums_are_numpys_cumsum():
+    """The kernels' in-place running sums (θ = T q, …) are np.cumsum's, bit for bit."""
+    out = np.empty(6)
+    for v in [rng.normal(size=6), rng.normal(size=6) * np.logspace(-12, 3, 6)]:
+        _cumsum_into(v, out)
+        np.testing.assert_array_equal(out, np.cumsum(v))
 
 
 def test_task_kinematics_match_plant():

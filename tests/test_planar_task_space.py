@@ -18,7 +18,7 @@ from diagrams.simulate import simulate
 from ports import Ports
 from systems.adaptive_neural_controller import AdaptiveNeuralController, NetworkInputs
 from systems.dls_gpm_controller import DlsGpmController
-from systems.planar_arm import END_EFFECTOR_LINK, PAPER_ARM
+from systems.planar_arm import END_EFFECTOR_FRAME, PAPER_ARM
 from systems.planar_arm_model import PlanarArmModel
 from systems.secondary_objectives import TipOverSpec, build_objectives
 
@@ -36,7 +36,7 @@ def test_the_model_matches_the_arms_plant(model):
     """x, J and J̇q̇ (closed form) against the plant's frame E; V̄ q̇ two ways."""
     model.set_state(Q, QDOT)
     plant, ctx = model.plant, model.context
-    E, W = plant.GetFrameByName(END_EFFECTOR_LINK), plant.world_frame()
+    E, W = plant.GetFrameByName(END_EFFECTOR_FRAME), plant.world_frame()
     np.testing.assert_allclose(model.calc_end_effector_position(),
                                E.CalcPoseInWorld(ctx).translation()[:2], atol=1e-14)
     J = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, E, np.zeros(3),

@@ -119,10 +119,5 @@
     <joint name="joint4"/>
     <mechanicalReduction>1</mechanicalReduction>
   </transmission>
-  <link name="end_effector"/>
-  <joint name="end_effector_weld" type="fixed">
-    <parent link="link4"/>
-    <child link="end_effector"/>
-    <origin xyz="0.2 0 0"/>
-  </joint>
+  <frame name="end_effector" link="link4" xyz="0.2 0 0" rpy="0 0 0"/>
 </robot>
