@@ -94,7 +94,7 @@ def planar_cases():
              1e-3, True, np.empty(4), np.empty(18)), control_numpy),
         "circle_and_ramp_references": lambda: (
             task_trajectories.circle_and_ramp_references,
-            (1.3, refs._offset, refs._rate, refs._radius, np.empty(12)), None),
+            (1.3, refs._rows, np.empty(12)), None),
         "smallest_singular_value (2 × 4, the run monitor)": lambda: (
             smallest_singular_value, (np.ascontiguousarray(J[0, :2]),),
             lambda: np.linalg.svd(J[0, :2], compute_uv=False)[-1]),

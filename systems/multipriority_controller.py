@@ -59,16 +59,17 @@ def multipriority_control_step(Y, a_hat, s, Ms, e1, J1, K, k1, a_true, Gamma, h,
 
 @njit(cache=True)
 def control_step_from_resolution(Y, a_hat, s, Ms, resolution, num_task_rows, m1, K, k1, a_true,
-                                 Gamma, h, adaptive, tau, a_next):
-    """`multipriority_control_step` with x̃_1 and J_1 read from the resolver's
-    resolution vector [q̇_r; q̈_r; x − x_d; J_1 row-major] (num_task_rows = Σm
-    rows of x − x_d; systems.multipriority_resolver.resolution_layout)."""
+                                 Gamma, h, adaptive, tau):
+    """`multipriority_control_step` with â advanced in place and x̃_1 and J_1
+    read from the resolver's resolution vector [q̇_r; q̈_r; x − x_d; J_1
+    row-major] (num_task_rows = Σm rows of x − x_d;
+    systems.multipriority_resolver.resolution_layout)."""
     n = s.shape[0]
     e1 = resolution[2 * n:2 * n + m1]
     start = 2 * n + num_task_rows
     J1 = resolution[start:start + m1 * n].reshape((m1, n))
     return multipriority_control_step(Y, a_hat, s, Ms, e1, J1, K, k1, a_true, Gamma, h,
-                                      adaptive, tau, a_next)
+                                      adaptive, tau, a_hat)
 
 
 class MultiPriorityController(LeafSystem):
@@ -190,4 +191,4 @@ class MultiPriorityController(LeafSystem):
         z[-1] = control_step_from_resolution(
             Y, z, s, Ms, r, self._k, self._m1, self._K, self._k1, self._a, self._Gamma,
             self._h if step is None else step, self._adaptive,
-            discrete_state.get_mutable_value(self._tau_index), z)
+            discrete_state.get_mutable_value(self._tau_index))

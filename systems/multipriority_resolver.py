@@ -124,12 +124,17 @@ def resolve_chiaverini(J, xdot_c, offsets, damping_sq, qd_r):
 
 @njit(cache=True)
 def resolve_into(chiaverini, J, x, references, gain, h, offsets, damping_sq,
-                 projector_damping_sq, m1, xdot_c, qd_r, out):
+                 projector_damping_sq, m1, out):
     """One control step's resolution after the kinematics of the batch
     [t, t + h, t − h]: ẋ_c (`commanded_task_velocities`), q̇_r of the batch
     (`resolve_chiaverini` if chiaverini, else `resolve_recursive` with
-    projector_damping_sq) into the scratch arrays xdot_c and qd_r, and the
-    resolution vector into out (`resolution_into`)."""
+    projector_damping_sq), and the resolution vector into out
+    (`resolution_into`). ẋ_c and q̇_r go to one scratch allocated here (an
+    allocation costs less than two more array arguments)."""
+    B, M, n = J.shape
+    work = np.empty(B * (M + n))
+    xdot_c = work[:B * M].reshape((B, M))
+    qd_r = work[B * M:].reshape((B, n))
     commanded_task_velocities(x, references, gain, h, xdot_c)
     if chiaverini:
         resolve_chiaverini(J, xdot_c, offsets, damping_sq, qd_r)
@@ -260,8 +265,6 @@ class TaskResolution:
         self._layout = resolution_layout(num_joints, task_dims)
         nq = num_joints if num_positions is None else num_positions
         self._q_batch = np.empty((3, nq))
-        self._xdot_c = np.empty((3, int(sum(task_dims))))
-        self._qd_r = np.empty((3, num_joints))
         # A kinematics with into_along(state, h, q, x, J) makes the batch q
         # (as perturb_along) and writes its x and J in place, in one call.
         self._kinematics_along = getattr(kinematics, "into_along", None)
@@ -289,8 +292,7 @@ class TaskResolution:
             perturb_along(state, self._h, self._q_batch)
             x, J = self._kinematics(self._q_batch)
         resolve_into(self._chiaverini, J, x, references, self._gain, self._h, self._offsets,
-                     damping_sq, self._projector_damping_sq, self._m1, self._xdot_c, self._qd_r,
-                     out)
+                     damping_sq, self._projector_damping_sq, self._m1, out)
 
     def __call__(self, state, references, damping_sq):
         """The resolution's parts as a dict of arrays (qdot_r, qddot_r,

@@ -26,17 +26,17 @@ class TaskReferences:
 
     def __init__(self, dims, offsets, radii, rates):
         self.size = int(sum(dims))
-        self._offset = np.concatenate([np.broadcast_to(np.asarray(c, float), (m,))
-                                       for c, m in zip(offsets, dims)])
-        self._rate = np.zeros(self.size)  # ω of each row (both rows of a circle)
-        self._radius = np.zeros(self.size)  # ρ on the first row of a circle, else 0
+        # Per row: c, ω (both rows of a circle), ρ (on the first row of a circle, else 0).
+        self._rows = np.zeros((3, self.size))
+        self._rows[0] = np.concatenate([np.broadcast_to(np.asarray(c, float), (m,))
+                                        for c, m in zip(offsets, dims)])
         start = 0
         for m, rho, w in zip(dims, radii, rates):
             if m not in (1, 2):
                 raise ValueError(f"a task reference has size 1 (ramp) or 2 (circle), not {m}")
-            self._rate[start:start + m] = w
+            self._rows[1, start:start + m] = w
             if m == 2:
-                self._radius[start] = rho
+                self._rows[2, start] = rho
             start += m
 
     def __call__(self, t):
@@ -47,13 +47,15 @@ class TaskReferences:
 
     def into(self, t, out):
         """[x_d; ẋ_d; ẍ_d] at time t (s) into the flat array out (3 Σm)."""
-        circle_and_ramp_references(t, self._offset, self._rate, self._radius, out)
+        circle_and_ramp_references(t, self._rows, out)
 
 
 @njit(cache=True)
-def circle_and_ramp_references(t, offset, rate, radius, out):
-    """out (3 m, flat) = [x_d; ẋ_d; ẍ_d]. A row with ρ > 0 starts a circle
+def circle_and_ramp_references(t, rows, out):
+    """out (3 m, flat) = [x_d; ẋ_d; ẍ_d] of the references whose offset c, rate
+    ω and radius ρ per row are rows (3, m). A row with ρ > 0 starts a circle
     (two rows)."""
+    offset, rate, radius = rows[0], rows[1], rows[2]
     m = offset.shape[0]
     i = 0
     while i < m:

@@ -34,15 +34,16 @@ def test_control_step_is_the_paper_law():
 
 def test_control_step_reads_the_resolution_vector():
     """control_step_from_resolution (what the controller calls) reads x̃_1 and
-    J_1 where resolution_layout puts them, and gives the kernel's τ, â and V
-    bit for bit."""
+    J_1 where resolution_layout puts them and advances â in place: the
+    kernel's τ, â and V bit for bit."""
     n, k, m1 = 4, 4, 2
     r = rng.normal(size=2 * n + k + m1 * n)
     Y, a_hat, a, Gamma = rng.normal(size=(4, 18)), *rng.uniform(0.1, 2, size=(3, 18))
     s, Ms, K = rng.normal(size=(3, 4))
-    tau, a_next, tau_ref, a_ref = np.empty(4), np.empty(18), np.empty(4), np.empty(18)
-    V = control_step_from_resolution(Y, a_hat, s, Ms, r, k, m1, K, 1.5, a, Gamma, 1e-3, True,
-                                     tau, a_next)
+    tau, tau_ref, a_ref = np.empty(4), np.empty(4), np.empty(18)
+    a_next = a_hat.copy()  # advanced in place
+    V = control_step_from_resolution(Y, a_next, s, Ms, r, k, m1, K, 1.5, a, Gamma, 1e-3, True,
+                                     tau)
     V_ref = multipriority_control_step(Y, a_hat, s, Ms, r[2 * n:2 * n + m1],
                                        r[2 * n + k:].reshape(m1, n), K, 1.5, a, Gamma, 1e-3,
                                        True, tau_ref, a_ref)
