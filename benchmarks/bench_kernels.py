@@ -36,7 +36,7 @@ def planar_cases():
     from systems import multipriority_controller as controller
     from systems import multipriority_resolver as resolver
     from systems import planar_arm, task_trajectories
-    from systems.small_linalg import smallest_singular_value
+    from systems.small_linalg import perturb_along, smallest_singular_value
 
     rng = np.random.default_rng(0)
     tasks = [("end_effector_position", 0), ("link_angle", 4), ("joint_angle", 1)]
@@ -83,7 +83,7 @@ def planar_cases():
             resolver.resolve_recursive,
             (J, xd, np.array([0, 2, 3, 4]), np.zeros(3), np.empty((3, 4))), None),
         "perturb_along": lambda: (
-            resolver.perturb_along, (np.concatenate([q, qd]), h, np.empty((3, 4))),
+            perturb_along, (np.concatenate([q, qd]), h, np.empty((3, 4))),
             perturb_numpy),
         "commanded_task_velocities": lambda: (
             resolver.commanded_task_velocities, (x, xd.ravel(), gain, h, np.empty((3, 4))),

@@ -22,7 +22,8 @@ from numba import njit
 from pydrake.systems.framework import LeafSystem
 
 from systems.cached_outputs import DeclareVectorOutputParts
-from systems.small_linalg import damped_right_pinv, damped_right_pinv_into, matmul_into
+from systems.small_linalg import (damped_right_pinv, damped_right_pinv_into, matmul_into,
+                                  perturb_along)
 
 RESOLVER_METHODS = ("recursive", "chiaverini")
 
@@ -300,16 +301,6 @@ class TaskResolution:
         out = np.empty(self._layout[-1][2])
         self.into(state, references, damping_sq, out)
         return {name: out[start:stop] for name, start, stop in self._layout}
-
-
-@njit(cache=True)
-def perturb_along(state, h, out):
-    """out = [y, y + h ẏ, y − h ẏ] (3, n_q) for state = [y; ẏ] (2 n_q)."""
-    nq = out.shape[1]
-    for i in range(nq):
-        out[0, i] = state[i]
-        out[1, i] = state[i] + h * state[nq + i]
-        out[2, i] = state[i] - h * state[nq + i]
 
 
 @njit(cache=True)

@@ -26,6 +26,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from systems.small_linalg import perturb_along
+
 # planar_arm_urdf(PAPER_ARM), written out (a test checks that they agree).
 URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "planar_4dof.urdf"
 # The end-effector frame, at the tip of the last link (a Drake <frame>, no body).
@@ -273,13 +275,10 @@ class PlanarTaskKinematics:
 
 @njit(cache=True)
 def planar_task_kinematics_along(state, h, lengths, J_const, position_rows, q, x, J):
-    """q ← [y, y + h ẏ, y − h ẏ] (3, n) for state = [y; ẏ] (2 n), then
-    `planar_task_kinematics` of that batch into x and J."""
-    n = q.shape[1]
-    for i in range(n):
-        q[0, i] = state[i]
-        q[1, i] = state[i] + h * state[n + i]
-        q[2, i] = state[i] - h * state[n + i]
+    """q ← [y, y + h ẏ, y − h ẏ] (3, n) for state = [y; ẏ] (2 n)
+    (small_linalg.perturb_along), then `planar_task_kinematics` of that batch
+    into x and J."""
+    perturb_along(state, h, q)
     planar_task_kinematics(q, lengths, J_const, position_rows, x, J)
 
 

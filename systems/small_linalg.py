@@ -1,4 +1,5 @@
-"""Dense linear algebra on small matrices (n ≲ 10), compiled with numba.
+"""Dense linear algebra on small matrices (n ≲ 10), compiled with numba, and the
+batch of configurations of a central difference (`perturb_along`).
 
 At these sizes a numpy or LAPACK call costs microseconds of dispatch for
 nanoseconds of arithmetic; the control loops call these thousands of times
@@ -203,3 +204,14 @@ def matmul_into(A, B, out):
             for p in range(A.shape[1]):
                 s += A[i, p] * B[p, j]
             out[i, j] = s
+
+
+@njit(cache=True)
+def perturb_along(state, h, out):
+    """out = [y, y + h ẏ, y − h ẏ] (3, n_q) for state = [y; ẏ] (2 n_q): the batch
+    of a central difference along ẏ."""
+    nq = out.shape[1]
+    for i in range(nq):
+        out[0, i] = state[i]
+        out[1, i] = state[i] + h * state[nq + i]
+        out[2, i] = state[i] - h * state[nq + i]

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from systems.multipriority_resolver import (MultiPriorityResolver, TaskResolution,
-                                            perturb_along, resolution_layout,
-                                            resolve_chiaverini, resolve_recursive)
+                                            resolution_layout, resolve_chiaverini,
+                                            resolve_recursive)
 from systems.planar_arm import PAPER_ARM, PlanarTaskKinematics
-from systems.small_linalg import damped_right_pinv, damped_right_pinv_into
+from systems.small_linalg import damped_right_pinv, damped_right_pinv_into, perturb_along
 
 rng = np.random.default_rng(7)
 TASKS = [("end_effector_position", 0), ("link_angle", 4), ("joint_angle", 1)]
