@@ -142,7 +142,7 @@ class MultiPriorityController(LeafSystem):
         self._Y_values = np.empty((n, len(self._a)))
 
         k = main_task_dim if num_task_rows is None else int(num_task_rows)
-        self._k = k
+        self._num_task_rows = k
         self._state_port = self.DeclareVectorInputPort("plant_state", 2 * self._nq)
         self._resolution_port = self.DeclareVectorInputPort(
             "resolution", 2 * n + k + main_task_dim * n)
@@ -189,6 +189,6 @@ class MultiPriorityController(LeafSystem):
             Ms = self._Y.mass_times(q, s, self._G_true)
         z = discrete_state.get_mutable_value(self._z_index)
         z[-1] = control_step_from_resolution(
-            Y, z, s, Ms, r, self._k, self._m1, self._K, self._k1, self._a, self._Gamma,
-            self._h if step is None else step, self._adaptive,
+            Y, z, s, Ms, r, self._num_task_rows, self._m1, self._K, self._k1, self._a,
+            self._Gamma, self._h if step is None else step, self._adaptive,
             discrete_state.get_mutable_value(self._tau_index))

@@ -236,8 +236,7 @@ class MultiPriorityResolver(LeafSystem):
     def _calc_resolution(self, context, output):
         state = self._state_port.Eval(context)
         damping_sq = self._damping_schedule[
-            bisect.bisect_right(self._damping_switches, context.get_time())
-            if self._damping_switches else 0]
+            bisect.bisect_right(self._damping_switches, context.get_time())]
         self._resolution.into(state, self._references_port.Eval(context), damping_sq,
                               output.get_mutable_value())
 
