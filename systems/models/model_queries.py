@@ -14,6 +14,8 @@ the same numbers.
 
 import numpy as np
 
+from systems.models.nonholonomic_kinematics import reduce_dynamics, reduced_velocity_product_into
+
 
 class ModelQueries:
     """Mixin: the robot evaluated at a given ζ (positions) and q̇ (reduced speeds)."""
@@ -69,3 +71,37 @@ class ModelQueries:
         """V̄(ζ, q̇) w (n), a new array."""
         self.set_state(zeta, qdot)
         return self.calc_reduced_velocity_product(np.asarray(w, dtype=float)).copy()
+
+
+class FixedBaseDynamics:
+    """Mixin: the reduced dynamics of a fixed-base arm (q̇ = v, S̄ = I) from
+    its plant at the state set: a model with plant, context, num_reduced,
+    _qdot, _damping (D, the joint friction diagonal), _S_bar (I), _zero
+    (Ṡ̄ q̇ = 0) and _V_bar_w (n) buffers, and calc_mass_matrix."""
+
+    def calc_reduced_dynamics(self):
+        """(M̄ = M, V̄ q̇ = C q̇ + D q̇, Ḡ = −τ_g): M̄ q̈ + V̄ q̇ + Ḡ = τ."""
+        n = self.num_reduced
+        M_bar, V_bar_qdot, G_bar = np.empty((n, n)), np.empty(n), np.empty(n)
+        reduce_dynamics(self.calc_mass_matrix(), self.plant.CalcBiasTerm(self.context),
+                        self.calc_gravity_generalized_forces(), self._damping, self._S_bar,
+                        self._zero, self._qdot, M_bar, V_bar_qdot, G_bar)
+        return M_bar, V_bar_qdot, G_bar
+
+    def calc_reduced_velocity_product(self, w):
+        """V̄(q, q̇) w (n; the model's buffer), the Christoffel C(q, q̇) w + D w by
+        polarisation of the plant's bias at q̇ ± w (systems.models.nonholonomic_kinematics)."""
+        plant, ctx = self.plant, self.context
+        M = self.calc_mass_matrix()
+        plant.SetVelocities(ctx, self._qdot + w)
+        b_plus = plant.CalcBiasTerm(ctx)
+        plant.SetVelocities(ctx, self._qdot - w)
+        b_minus = plant.CalcBiasTerm(ctx)
+        plant.SetVelocities(ctx, self._qdot)
+        reduced_velocity_product_into(M, self._S_bar, self._zero, b_plus, b_minus,
+                                      self._damping, np.asarray(w, dtype=float), self._V_bar_w)
+        return self._V_bar_w
+
+    def reduced_velocity_matrix(self, q):
+        """S̄ = I (n×n), a new array."""
+        return np.eye(self.num_reduced)

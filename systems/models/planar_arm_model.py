@@ -19,8 +19,7 @@ joint friction), Ḡ = −τ_g (0: the joint axes are parallel to gravity).
 import numpy as np
 from numba import njit
 
-from systems.models.model_queries import ModelQueries
-from systems.models.nonholonomic_kinematics import reduce_dynamics, reduced_velocity_product_into
+from systems.models.model_queries import FixedBaseDynamics, ModelQueries
 from systems.plants.planar_arm import PAPER_ARM, MakePlanarArmPlant
 from systems.models.rigid_body_tree import joint_damping
 
@@ -66,7 +65,7 @@ def jacobian_bias_into(dJ, qdot, out):
             out[a] += s
 
 
-class PlanarArmModel(ModelQueries):
+class PlanarArmModel(FixedBaseDynamics, ModelQueries):
     """The planar arm (a PlanarArmParameters) evaluated at a state (q, q̇),
     with MobileManipulatorModel's methods; sizes as attributes
     (num_positions = num_velocities = num_reduced = n, task_dim = 2,
@@ -158,32 +157,5 @@ class PlanarArmModel(ModelQueries):
         jacobian_bias_into(self._dJ, self._qdot, self._Jdot_qdot)
         return self._Jdot_qdot
 
-    def calc_reduced_dynamics(self):
-        """(M̄ = M, V̄ q̇ = C q̇ + D q̇, Ḡ = −τ_g): M̄ q̈ + V̄ q̇ + Ḡ = τ."""
-        n = self.num_reduced
-        M_bar, V_bar_qdot, G_bar = np.empty((n, n)), np.empty(n), np.empty(n)
-        reduce_dynamics(self.calc_mass_matrix(), self.plant.CalcBiasTerm(self.context),
-                        self.calc_gravity_generalized_forces(), self._damping, self._S_bar,
-                        self._zero, self._qdot, M_bar, V_bar_qdot, G_bar)
-        return M_bar, V_bar_qdot, G_bar
-
-    def calc_reduced_velocity_product(self, w):
-        """V̄(q, q̇) w (n; the model's buffer), the Christoffel C(q, q̇) w + D w by
-        polarisation of the plant's bias at q̇ ± w (systems.models.nonholonomic_kinematics)."""
-        plant, ctx = self.plant, self.context
-        M = self.calc_mass_matrix()
-        plant.SetVelocities(ctx, self._qdot + w)
-        b_plus = plant.CalcBiasTerm(ctx)
-        plant.SetVelocities(ctx, self._qdot - w)
-        b_minus = plant.CalcBiasTerm(ctx)
-        plant.SetVelocities(ctx, self._qdot)
-        reduced_velocity_product_into(M, self._S_bar, self._zero, b_plus, b_minus,
-                                      self._damping, np.asarray(w, dtype=float), self._V_bar_w)
-        return self._V_bar_w
-
     # -- at a given q (and q̇); the rest in ModelQueries ---------------------------------
-
-    def reduced_velocity_matrix(self, q):
-        """S̄ = I (n×n), a new array."""
-        return np.eye(self.num_reduced)
 

@@ -1,0 +1,149 @@
+"""A fixed-base arm from a URDF (systems.plants.urdf_arm) as the task-space
+controllers' model: the interface of systems.models.planar_arm_model
+.PlanarArmModel, in 3-D.
+
+The main task is the position of the end-effector frame E in the world,
+x = p_WE (3, m), with q̇ = v (n controlled joints), S̄ = I, Ṡ̄ = 0:
+
+    ẋ = J q̇,   ẍ = J q̈ + J̇ q̇,
+
+J the translational Jacobian of E's origin and J̇ q̇ its bias acceleration
+(Drake's CalcJacobianTranslationalVelocity and CalcBiasTranslationalAcceleration).
+With the spatial Jacobian of E, column j = [ω_j; v_j] (ω_j the joint's unit
+axis z_j for a revolute joint, 0 for a prismatic one; v_j = z_j × (p_E − o_j)
+or z_j), the derivatives of J are closed form for any tree whose velocity
+order is topological (Drake's):
+
+    ∂v_j/∂q_k = ω_min(j,k) × v_max(j,k),
+
+(the joint nearer the base rotates the farther one's column; joints off E's
+path have zero columns, and the formula gives 0 for them). The dynamics are
+the plant's (systems.models.model_queries.FixedBaseDynamics).
+"""
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from systems.models.model_queries import FixedBaseDynamics, ModelQueries
+from systems.models.rigid_body_tree import joint_damping
+
+TASK_DIM = 3
+
+
+def jacobian_derivatives_from_spatial(J_spatial):
+    """dJ (n, 3, n), dJ[k][:, j] = ∂v_j/∂q_k = ω_min(j,k) × v_max(j,k), from
+    the spatial Jacobian [ω; v] (6×n) of a point (module doc)."""
+    omega, v = J_spatial[:3], J_spatial[3:]
+    n = J_spatial.shape[1]
+    k, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    low, high = np.minimum(j, k), np.maximum(j, k)
+    cross = np.cross(omega[:, low.ravel()].T, v[:, high.ravel()].T)  # (n·n, 3)
+    return cross.reshape(n, n, 3).transpose(0, 2, 1).copy()
+
+
+class UrdfArmModel(FixedBaseDynamics, ModelQueries):
+    """The arm of a finalized fixed-base plant (systems.plants.urdf_arm
+    .MakeUrdfArmPlant) at a state (q, q̇), the end-effector frame named
+    `end_effector`; sizes as attributes (num_positions = num_velocities =
+    num_reduced = n, task_dim = 3, reduced_speed_indices = 0..n−1). Two
+    contexts of its own: one at the state set, one for the queries at a
+    given q (kinematics, jacobian_derivatives). Not thread-safe."""
+
+    task_dim = TASK_DIM
+
+    def __init__(self, plant, end_effector):
+        self.plant = plant
+        n = plant.num_velocities()
+        if plant.num_positions() != n:
+            raise ValueError(f"UrdfArmModel: the plant has {plant.num_positions()} positions and "
+                             f"{n} velocities; a fixed-base arm of revolute and prismatic "
+                             f"joints has as many of each")
+        self.num_positions = self.num_velocities = self.num_reduced = n
+        self.reduced_speed_indices = np.arange(n)
+        self.end_effector = plant.GetFrameByName(end_effector)
+        self._world = plant.world_frame()
+        self.context = plant.CreateDefaultContext()
+        self._query_context = plant.CreateDefaultContext()
+        self._damping = joint_damping(plant)
+        self._S_bar = np.eye(n)
+        self._zero = np.zeros(n)
+        self._q, self._qdot = np.zeros(n), np.zeros(n)
+        self._origin = np.zeros(3)
+        self._tip = None
+        self._M = None
+        self._V_bar_w = np.empty(n)
+
+    # -- at any q (the query context) ---------------------------------------------------
+
+    def _spatial_jacobian(self, context):
+        return self.plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kV, self.end_effector, self._origin, self._world,
+            self._world)
+
+    def kinematics(self, q):
+        """(x (3), J (3, n)), new arrays: the main task for EgpmResolver and the objectives."""
+        context = self._query_context
+        self.plant.SetPositions(context, q)
+        x = self.end_effector.CalcPoseInWorld(context).translation().copy()
+        return x, self._spatial_jacobian(context)[3:].copy()
+
+    def jacobian_derivatives(self, q):
+        """dJ (n, 3, n), dJ[k] = ∂J/∂q_k (exact, module doc)."""
+        self.plant.SetPositions(self._query_context, q)
+        return jacobian_derivatives_from_spatial(self._spatial_jacobian(self._query_context))
+
+    # -- state --------------------------------------------------------------------------
+
+    def set_state(self, q, qdot=None):
+        """Sets q (n) and q̇ (n, or 0) in the private context."""
+        self._q[:] = q
+        self._qdot[:] = 0.0 if qdot is None else qdot
+        self.plant.SetPositions(self.context, self._q)
+        self.plant.SetVelocities(self.context, self._qdot)
+        self._tip = None
+        self._M = None
+
+    def set_plant_state(self, state):
+        """Sets q and q̇ from the plant state [q; q̇] (2n), with one plant call."""
+        n = self.num_positions
+        self._q[:] = state[:n]
+        self._qdot[:] = state[n:]
+        self.plant.SetPositionsAndVelocities(self.context, state)
+        self._tip = None
+        self._M = None
+
+    def _task(self):
+        if self._tip is None:
+            ctx = self.context
+            x = self.end_effector.CalcPoseInWorld(ctx).translation().copy()
+            J = self.plant.CalcJacobianTranslationalVelocity(
+                ctx, JacobianWrtVariable.kV, self.end_effector, self._origin, self._world,
+                self._world)
+            bias = self.plant.CalcBiasTranslationalAcceleration(
+                ctx, JacobianWrtVariable.kV, self.end_effector, self._origin, self._world,
+                self._world)
+            self._tip = (x, J, bias[:, 0].copy())
+        return self._tip
+
+    # -- at the state set last ----------------------------------------------------------
+
+    @property
+    def S_bar(self):
+        """S̄ = I (n×n)."""
+        return self._S_bar
+
+    def calc_end_effector_position(self):
+        """x = p_WE (3), m."""
+        return self._task()[0]
+
+    def calc_reduced_jacobian(self):
+        """J (3×n): ẋ = J q̇."""
+        return self._task()[1]
+
+    def calc_reduced_jacobian_bias(self):
+        """J̇ q̇ (3), m/s²."""
+        return self._task()[2]
+
+    def calc_task_kinematics(self):
+        """(x (3), J (3×n), J̇ q̇ (3)) at the state set."""
+        return self._task()
