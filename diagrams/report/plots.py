@@ -40,6 +40,7 @@ FIGURE_CONTENTS = {
                   "manipulability w1, and tip-over w2 (N²) with the support forces (N))",
     "objective_rows": "The multi-priority resolver's objective rows: each w_i − w_id against "
                       "time",
+    "path": "The end effector's desired (dashed) and actual path in the world's y–z plane (m)",
 }
 # Units of the secondary objectives on the plots ("-": dimensionless).
 OBJECTIVE_UNITS = {"manipulability": "m$^3$", "tip_over": "N$^2$", "joint_limits": "-",
@@ -383,4 +384,38 @@ def plot_planar_task_space(arrays, meta, out_dir, stem):
     axes[0, 0].set(title=f"{stem}: secondary objectives")
     paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
     paths.append(_plot_planar_arm(arrays, out_dir, stem))
+    return paths
+
+
+def plot_arm_task_space(arrays, meta, out_dir, stem):
+    """A URDF arm's task-space run: end-effector error (x, y, z), joint
+    torques, the secondary objectives and the path in the world's y–z plane."""
+    out_dir = Path(out_dir)
+    t, paths = arrays["t"], []
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    for i, axis in enumerate("xyz"):
+        ax.plot(t, arrays["task_error"][:, i], label=f"$e_{axis}$")
+    ax.set(xlabel="t (s)", ylabel="end-effector error (m)", title=f"{stem}: main task")
+    ax.legend(), ax.grid(alpha=0.3)
+    mark_events(ax, meta)
+    paths.append(save_figure(fig, out_dir / f"{stem}_main_task_error.png"))
+    paths.append(_plot_joint_torques(arrays, out_dir, stem))
+    names = meta["info"]["objective_names"]
+    fig, axes = plt.subplots(len(names), 1, figsize=(6.5, 2.4 * len(names)), sharex=True,
+                             squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        ax.plot(t, objective_column(arrays, meta, name))
+        ax.set(ylabel=f"{name.replace('_', ' ')} ({OBJECTIVE_UNITS.get(name, '-')})")
+        ax.grid(alpha=0.3)
+        mark_events(ax, meta)
+    axes[-1, 0].set(xlabel="t (s)")
+    axes[0, 0].set(title=f"{stem}: secondary objectives")
+    paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
+    fig, ax = plt.subplots(figsize=(4.5, 4.5))
+    ax.plot(arrays["x_d"][:, 1], arrays["x_d"][:, 2], "k--", lw=1, label="desired")
+    ax.plot(arrays["end_effector"][:, 1], arrays["end_effector"][:, 2], "C3", lw=1.2,
+            label="actual")
+    ax.set(xlabel="y (m)", ylabel="z (m)", title=f"{stem}: end effector", aspect="equal")
+    ax.legend(), ax.grid(alpha=0.3)
+    paths.append(save_figure(fig, out_dir / f"{stem}_path.png"))
     return paths

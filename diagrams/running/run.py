@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.running.bounds import build_checked
+from diagrams.builders.arm_task_space import BuildArmTaskSpaceDiagram, arm_path
+from diagrams.configs.arm_task_space import ArmTaskSpaceScenario
 from diagrams.builders.mobile import BuildMobileOpenLoopDiagram, mobile_path
 from diagrams.configs.mobile import MobileOpenLoopScenario
 from diagrams.builders.mobile_control import BuildMobileControlDiagram
@@ -15,7 +17,7 @@ from diagrams.builders.planar import BuildPlanarDiagram, planar_path
 from diagrams.configs.planar import PlanarScenario
 from diagrams.builders.planar_task_space import BuildPlanarTaskSpaceDiagram
 from diagrams.configs.planar_task_space import PlanarTaskSpaceScenario
-from diagrams.report.plots import (plot_mobile_control, plot_mobile_open_loop, plot_planar,
+from diagrams.report.plots import (plot_arm_task_space, plot_mobile_control, plot_mobile_open_loop, plot_planar,
                                    plot_planar_task_space)
 from diagrams.loading.scenario_io import ScenarioError, load_scenario, with_duration
 from diagrams.running.simulate import (ResultsError, SimulationError, check_results_path,
@@ -80,6 +82,8 @@ KINDS = {
                                    plot_mobile_control, mobile_path),
     "planar_task_space": ScenarioKind(PlanarTaskSpaceScenario, BuildPlanarTaskSpaceDiagram,
                                       plot_planar_task_space, planar_path),
+    "arm_task_space": ScenarioKind(ArmTaskSpaceScenario, BuildArmTaskSpaceDiagram,
+                                   plot_arm_task_space, arm_path),
 }
 SCHEMAS = {k: v.schema for k, v in KINDS.items()}
 

@@ -38,6 +38,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
 from systems.plants.mobile_manipulator import RobotDataError
+from systems.plants.model_error import urdf_with_model_error
 
 ROBOT_PACKAGE = "example-robot-data"
 INSTALL_HINT = "python3 -m pip install 'drake-redundancy[robots]'"
@@ -51,14 +52,19 @@ class KnownRobot:
     urdf: str
     end_effector: str
     locked: tuple = ()
+    # A configuration of the controlled joints away from singularities and
+    # limits (rad): the usual "ready" pose.
+    ready: tuple = ()
 
 
+_UR_READY = (0.0, -1.571, 1.571, -1.571, -1.571, 0.0)
 KNOWN_ROBOTS = {
     "panda": KnownRobot("robots/panda_description/urdf/panda.urdf", "panda_hand_tcp",
-                        ("panda_finger_joint1", "panda_finger_joint2")),
-    "ur3": KnownRobot("robots/ur_description/urdf/ur3_robot.urdf", "tool0"),
-    "ur5": KnownRobot("robots/ur_description/urdf/ur5_robot.urdf", "tool0"),
-    "ur10": KnownRobot("robots/ur_description/urdf/ur10_robot.urdf", "tool0"),
+                        ("panda_finger_joint1", "panda_finger_joint2"),
+                        (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)),
+    "ur3": KnownRobot("robots/ur_description/urdf/ur3_robot.urdf", "tool0", (), _UR_READY),
+    "ur5": KnownRobot("robots/ur_description/urdf/ur5_robot.urdf", "tool0", (), _UR_READY),
+    "ur10": KnownRobot("robots/ur_description/urdf/ur10_robot.urdf", "tool0", (), _UR_READY),
 }
 _MOVABLE = ("revolute", "continuous", "prismatic")
 _FLOATING = ("floating", "planar")
@@ -237,11 +243,20 @@ class UrdfArm:
     path: str
 
 
-def AddUrdfArm(plant, description, parent_frame=None, X_PB=None):
+def AddUrdfArm(plant, description, parent_frame=None, X_PB=None, model_error=None):
     """Parses the arm of `description` into `plant` (before Finalize), its
     root link welded to parent_frame (default: the world) at X_PB (default:
-    identity), one actuator per controlled joint; returns a UrdfArm."""
+    identity), one actuator per controlled joint; returns a UrdfArm.
+    model_error: an optional systems.plants.model_error.ModelError of this
+    plant (its scale factors for the controlled joints' child links, base to
+    tip; the payload at the end effector)."""
     text, path, joints, effort, end_effector, X_world_root = arm_urdf(description)
+    if model_error is not None and not model_error.validate(len(joints)).is_nominal:
+        children = {j.get("name"): j.find("child").get("link")
+                    for j in ET.fromstring(text).findall("joint")}
+        text = urdf_with_model_error(text, [children[name] for name in joints], end_effector,
+                                     model_error)
+        effort = [limit * model_error.effort_limit_scale for limit in effort]
     parser = Parser(plant)
     if description.urdf in KNOWN_ROBOTS:
         parser.package_map().Add(ROBOT_PACKAGE, str(robot_package_root()))
@@ -267,11 +282,12 @@ def AddUrdfArm(plant, description, parent_frame=None, X_PB=None):
     return UrdfArm(instance, tuple(joints), tuple(effort), end_effector, str(path))
 
 
-def MakeUrdfArmPlant(description):
-    """A finalized continuous MultibodyPlant of the arm alone on a fixed base,
-    and its UrdfArm; RobotDataError if a controlled joint moves no mass."""
+def MakeUrdfArmPlant(description, model_error=None):
+    """A finalized continuous MultibodyPlant of the arm alone on a fixed base
+    (with an optional ModelError, as AddUrdfArm), and its UrdfArm;
+    RobotDataError if a controlled joint moves no mass."""
     plant = MultibodyPlant(time_step=0.0)
-    arm = AddUrdfArm(plant, description)
+    arm = AddUrdfArm(plant, description, model_error=model_error)
     plant.Finalize()
     check_inertia(plant, arm)
     return plant, arm
