@@ -11,7 +11,9 @@ about z of each link (about its joint, the links after it folded in), m c_x
 and m c_y of links 2 … n (link 1's act through gravity only), and the n
 joint frictions. Any n, and the centres of mass anywhere: this is the
 regressor for a chain that the paper's closed form (systems.plants.planar_arm.
-PlanarRegressor) does not describe.
+PlanarRegressor) does not describe. For a 3-D arm from a URDF
+(`MakeArmRegressor`): the Panda's 43 inertial combinations (and 7 frictions),
+the UR5's 36 (and 6).
 """
 
 import numpy as np
@@ -86,3 +88,14 @@ class BaseParameterRegressor:
         tree_regressor_into(q, self._zero, self._zero, np.asarray(w, dtype=float), model.links,
                             self._no_gravity, model.carries_body, self._Y)
         return self._Y[:, self.base.independent] @ metric
+
+
+def MakeArmRegressor(plant, seed=0):
+    """(regressor, a, names) of a fixed-base arm's finalized plant (a URDF
+    arm of systems.plants.urdf_arm, a planar chain): its BaseParameterRegressor
+    Y_b, the plant's base parameters a = θ_b (r,) and their names, for
+    systems.controllers.multipriority_controller.MultiPriorityController
+    (Y_b a = M q̈_r + C(q, q̇) q̇_r + D q̇_r − τ_g). The Panda has r = 50
+    (43 inertial combinations and 7 joint frictions), the UR5 42 (36 + 6)."""
+    regressor = BaseParameterRegressor(plant, seed)
+    return regressor, regressor.parameters(), regressor.parameter_names()
