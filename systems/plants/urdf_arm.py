@@ -105,7 +105,25 @@ def resolve_urdf(urdf):
 
 
 def _vector(text):
-    return [float(v) for v in text.split()] if text else [0.0, 0.0, 0.0]
+    """The 3 numbers of a URDF attribute (0 if absent); RobotDataError naming robot.urdf."""
+    if not text:
+        return [0.0, 0.0, 0.0]
+    try:
+        values = [float(v) for v in text.split()]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise RobotDataError("robot.urdf", f"{text!r} is not 3 finite numbers")
+    return values
+
+
+def _number(text):
+    """A finite number of a URDF attribute, else nan."""
+    try:
+        value = float(text)
+    except ValueError:
+        return math.nan
+    return value if math.isfinite(value) else math.nan
 
 
 def _origin(joint):
@@ -128,6 +146,8 @@ def _lock(joint, position):
     """Turns a movable URDF joint into a fixed one at `position` along its axis."""
     axis_element = joint.find("axis")
     axis = np.array(_vector(axis_element.get("xyz")) if axis_element is not None else [1, 0, 0])
+    if not np.linalg.norm(axis) > 0.0:
+        raise RobotDataError("robot.urdf", f"joint {joint.get('name')!r} (locked) has a zero axis")
     axis = axis / np.linalg.norm(axis)
     if joint.get("type") == "prismatic":
         motion = RigidTransform(axis * position)
@@ -184,10 +204,19 @@ def arm_urdf(description):
     if end_effector not in frames:
         raise RobotDataError("robot.end_effector", f"{end_effector!r} is not a link or frame of "
                              f"{path.name} (links: {', '.join(e.get('name') for e in root.findall('link'))})")
+    for link in root.findall("link"):  # Drake replaces a negative mass, with a warning
+        mass = link.find("inertial/mass")
+        if mass is not None and not float(_number(mass.get("value", "0"))) >= 0.0:
+            raise RobotDataError("robot.urdf", f"link {link.get('name')!r} has mass "
+                                 f"{mass.get('value')}: a mass is finite and ≥ 0")
     effort = []
     for name in controlled:
         limit = joints[name].find("limit")
-        value = float(limit.get("effort", "inf")) if limit is not None else math.inf
+        text = limit.get("effort", "inf") if limit is not None else "inf"
+        value = math.inf if text.strip() == "inf" else _number(text)
+        if math.isnan(value):
+            raise RobotDataError("robot.urdf", f"joint {name!r}: effort limit {text!r} is not "
+                                 f"a number")
         effort.append(value if value > 0 else math.inf)
     for name in movable:
         if name not in controlled:
@@ -195,6 +224,10 @@ def arm_urdf(description):
     for link in root.findall("link"):
         for collision in link.findall("collision"):
             link.remove(collision)
+    for mesh in root.iter("mesh"):  # the text is parsed without the file's folder
+        filename = mesh.get("filename", "")
+        if filename and "://" not in filename and not Path(filename).is_absolute():
+            mesh.set("filename", str(path.parent.resolve() / filename))
     for transmission in root.findall("transmission"):
         root.remove(transmission)
     for joint in joints.values():  # tags Drake's parser ignores (with a warning each)
@@ -214,11 +247,14 @@ def _unweld_world(root):
     them, and returns that joint's X_W,root (identity if none): the arm is
     then welded where AddUrdfArm puts it."""
     X = RigidTransform()
-    for joint in root.findall("joint"):
-        parent = joint.find("parent")
-        if parent is not None and parent.get("link") == "world":
-            X = _origin(joint)
-            root.remove(joint)
+    welds = [j for j in root.findall("joint")
+             if j.find("parent") is not None and j.find("parent").get("link") == "world"]
+    if len(welds) > 1:
+        raise RobotDataError("robot.urdf", f"joints {', '.join(j.get('name') for j in welds)} "
+                             f"all attach to world; an arm has one root link")
+    for joint in welds:
+        X = _origin(joint)
+        root.remove(joint)
     for link in root.findall("link"):
         if link.get("name") == "world":
             root.remove(link)
@@ -237,6 +273,18 @@ class UrdfArm:
     path: str
 
 
+def _add_enclosing_packages(package_map, path):
+    """Registers the ROS packages (a package.xml) in the folders enclosing
+    the URDF at `path`, so that its package:// meshes resolve."""
+    for folder in path.resolve().parents:
+        manifest = folder / "package.xml"
+        if manifest.is_file():
+            try:
+                package_map.AddPackageXml(str(manifest))
+            except Exception:  # a bad or repeated manifest: its meshes are then unresolved
+                pass
+
+
 def AddUrdfArm(plant, description, parent_frame=None, X_PB=None):
     """Parses the arm of `description` into `plant` (before Finalize), its
     root link welded to parent_frame (default: the world) at X_PB (default:
@@ -246,11 +294,12 @@ def AddUrdfArm(plant, description, parent_frame=None, X_PB=None):
     if description.urdf in KNOWN_ROBOTS:
         parser.package_map().Add(ROBOT_PACKAGE, str(robot_package_root()))
     else:
-        parser.package_map().PopulateUpstreamToDrake(str(path))
+        _add_enclosing_packages(parser.package_map(), path)
     try:
         (instance,) = parser.AddModelsFromString(text, "urdf")
     except Exception as e:  # Drake's parser: RuntimeError, or SystemExit from a failed check
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        first = first.replace("<literal-string>.urdf:1: error: ", "")
         raise RobotDataError("robot.urdf", f"{path} does not parse: {first}") from None
     world = plant.world_body()
     roots = [plant.get_body(index) for index in plant.GetBodyIndices(instance)
