@@ -139,7 +139,7 @@ def test_the_swap_matrix_shows_each_cells_metrics_and_says_where_a_run_stopped()
     stopped = {"completed": False, "events": [{"message": "at t = 1.7 s: castor lifts off"}],
                "metrics": {"rms_position_error_late": 0.5, "peak_torque": 80.0,
                            "torque_chatter": 3.0}}
-    (_, mobile), (_, mobile_dls) = SWAP_MATRIX[0][1], SWAP_MATRIX[3][1]
+    mobile, mobile_dls = SWAP_MATRIX[0][1][1], SWAP_MATRIX[3][1][1]
     lines = swap_matrix_lines({mobile: done, mobile_dls: stopped})
     rows = [line for line in lines if line.startswith("| ") and not line.startswith("| method")]
     assert len(rows) == len(SWAP_MATRIX)

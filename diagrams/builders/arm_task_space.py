@@ -38,6 +38,7 @@ from diagrams.running.metrics import StepLogs
 from diagrams.running.monitors import LoopMarginCheck, MakeSingularityCheck, MonitorStepPorts
 from diagrams.running.simulate import BuiltDiagram, ExportOutputs
 from systems.controllers.multipriority_controller import MultiPriorityController
+from systems.models.base_parameter_regressor import MakeArmRegressor
 from systems.models.urdf_arm_model import TASK_DIM, UrdfArmModel
 from systems.objectives.objective_specs import ObjectiveModel, build_objectives
 from systems.plants.mobile_manipulator import RobotDataError
@@ -68,7 +69,6 @@ def role_sizes(scenario):
     n = scenario.arm()[0].num_positions()
     sizes = {"nx": 2 * n, "n": n, "m": TASK_DIM, "n_s": len(scenario.objectives), "n_c": 3}
     if isinstance(scenario.controller, MultiPriority):
-        from systems.models.urdf_arm_regressor import MakeArmRegressor
         sizes["k"] = TASK_DIM + len(scenario.objectives)
         sizes["p"] = MakeArmRegressor(scenario.arm()[0])[0].num_parameters
     return sizes
@@ -101,8 +101,6 @@ def _add_multipriority(builder, scenario, model, objective_set, measured, trajec
     """Seed 001's resolver (the end effector, then one damped row per
     objective) and Theorem 1 or 2 with the arm's tree regressor in base
     parameters; returns (controller, logged ports, info, check)."""
-    from systems.models.urdf_arm_regressor import MakeArmRegressor
-
     g, n, h = scenario.controller, model.num_reduced, scenario.control_period
     rows = [g.objective_rows[name] for name in objective_set.names]
     references = AddTaskReferences(builder, trajectory, [row.target for row in rows])
@@ -116,7 +114,7 @@ def _add_multipriority(builder, scenario, model, objective_set, measured, trajec
     controller = builder.AddNamedSystem(f"{g.mode}_controller", MultiPriorityController(
         regressor, a_true, g.initial_estimate_scale * a_true, g.K, g.k1,
         np.full(regressor.num_parameters, g.gamma), TASK_DIM, h, mode=g.mode,
-        num_positions=n, reduced_speeds=list(range(n)), num_task_rows=len(tasks.dims)))
+        num_positions=n, reduced_speeds=list(range(n)), num_task_rows=sum(tasks.dims)))
     builder.Connect(measured, resolver.GetInputPort("plant_state"))
     builder.Connect(measured, controller.GetInputPort("plant_state"))
     builder.Connect(references, resolver.GetInputPort("references"))

@@ -1,0 +1,95 @@
+"""Kind arm_task_space: every method on the Panda and the UR5 from their URDFs
+(example-robot-data), short runs; the robot block's bad input in one line."""
+
+import dataclasses as dc
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake")
+from diagrams.configs.arm_task_space import ArmTaskSpaceScenario  # noqa: E402
+from diagrams.loading.scenario_io import ScenarioError, load_scenario, with_duration  # noqa: E402
+from diagrams.running.run import SCHEMAS, build  # noqa: E402
+from diagrams.running.simulate import simulate  # noqa: E402
+from systems.plants.urdf_arm import robot_package_root  # noqa: E402
+from systems.plants.mobile_manipulator import RobotDataError  # noqa: E402
+
+try:
+    robot_package_root()
+except RobotDataError:
+    pytest.skip("example-robot-data is not installed", allow_module_level=True)
+
+METHODS = ("egpm_fuzzy_nn", "dls_gpm", "multipriority_nonlinear", "multipriority_adaptive")
+
+
+def run(name, duration, **fields):
+    _, scenario = load_scenario(name, SCHEMAS)
+    scenario = dc.replace(with_duration(scenario, duration), **fields)
+    return simulate(build(scenario), name, quiet=True)
+
+
+@pytest.mark.parametrize("robot", ["panda", "ur5"])
+@pytest.mark.parametrize("method", METHODS)
+def test_every_method_runs_on_the_urdf_arms_with_per_step_metrics(robot, method):
+    arrays, meta = run(f"{robot}_{method}", 0.3)
+    assert meta["completed"] and not meta["events"]
+    metrics = meta["metrics"]
+    # Per-step metrics: one sample per control step.
+    assert metrics["control_steps"] == pytest.approx(0.3 / 1e-3, abs=1)
+    # The run starts on the path (x(q0) = p_d(0)) and stays within a few cm of it.
+    assert metrics["peak_position_error"] < 0.03
+    effort = np.asarray(arrays["effort_limits"])
+    assert len(effort) == {"panda": 7, "ur5": 6}[robot]
+    assert np.all(effort > 0)
+
+
+def test_the_exact_model_baseline_converges_on_the_panda():
+    """DLS-GPM with the nominal URDF is computed torque: the error decays (its
+    PD poles), a property that fails if the model's J̇q̇ or dynamics are wrong."""
+    arrays, _ = run("panda_dls_gpm", 2.0)
+    e = np.linalg.norm(arrays["task_error"], axis=1)
+    t = arrays["t"]
+    assert e[t >= 1.5].max() < 0.05 * e.max()
+
+
+def test_the_ready_pose_and_the_urdf_limits_are_the_scenarios():
+    _, scenario = load_scenario("panda_egpm_fuzzy_nn", SCHEMAS)
+    q0 = scenario.initial_positions()
+    np.testing.assert_allclose(q0, [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    plant, arm = scenario.arm()
+    assert plant.GetPositionLowerLimits()[3] == pytest.approx(-3.0718)
+    assert arm.effort_limits[0] == 87.0
+
+
+@pytest.mark.parametrize("fields, named", [
+    ({"q0": [0.0] * 6}, "q0"),
+    ({"q0": [0.0, -0.785, 0.0, 0.5, 0.0, 1.571, 0.785]}, "q0[3]"),  # above the URDF's range
+    ({"null_directions": [3, 2]}, "null_directions"),
+    ({"null_directions": [4]}, "null_directions"),
+])
+def test_bad_arm_fields_are_named(fields, named):
+    _, scenario = load_scenario("panda_egpm_fuzzy_nn", SCHEMAS)
+    with pytest.raises(ScenarioError) as info:
+        dc.replace(scenario, **fields).validate()
+    message = str(info.value)
+    assert f"'{named}'" in message and "\n" not in message
+
+
+@pytest.mark.parametrize("robot, named", [
+    ({"urdf": "tiago_xyz"}, "robot.urdf"),
+    ({"urdf": "panda", "end_effector": "no_such_frame"}, "robot.end_effector"),
+    ({"urdf": "panda", "joints": ["panda_joint1", "nope"]}, "robot.joints[1]"),
+    ({"urdf": "panda", "joints": ["panda_joint1", "panda_joint2"]}, "robot.joints"),
+])
+def test_bad_robot_blocks_are_named_before_anything_is_built(robot, named):
+    from diagrams.configs.urdf_arm import UrdfArmConfig
+    with pytest.raises(ScenarioError) as info:
+        ArmTaskSpaceScenario(robot=UrdfArmConfig(**robot)).validate()
+    message = str(info.value)
+    assert f"'{named}" in message and "\n" not in message
+
+
+def test_a_path_speed_on_a_fixed_base_is_refused():
+    _, scenario = load_scenario("ur5_dls_gpm", SCHEMAS)
+    with pytest.raises(ScenarioError, match="'path.speed'"):
+        dc.replace(scenario, path=dc.replace(scenario.path, speed=0.1)).validate()
