@@ -77,6 +77,7 @@ nav:
   - Performance: performance.md
   - RANNC learning, measured: seed000_learning.md
   - Custom objectives: custom_objectives.md
+  - Bring your own robot: own_robot.md
   - Moved modules: moved.md
   - API reference:
       - api/index.md

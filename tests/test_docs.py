@@ -59,7 +59,7 @@ def test_readme_is_a_front_page():
     # The title, then exactly the two commands.
     assert lines[2:6] == [
         "```bash",
-        "python3 -m pip install -e . && python3 -m diagrams reproduce --out out",
+        'python3 -m pip install -e ".[robots]" && python3 -m diagrams reproduce --out out',
         'python3 -m pip install -e ".[test]" && python3 -m pytest',
         "```"]
     assert not re.search(r"\b20\d\d-\d\d-\d\d\b", text)  # nothing dated
@@ -70,7 +70,7 @@ def test_readme_is_a_front_page():
         if target.startswith("https://"):
             continue
         path = target.split("#")[0]
-        if path not in ("LICENSE", "CITATION.cff"):  # on main, from the lead's change
+        if path not in ("LICENSE", "CITATION.cff"):
             assert (ROOT / path).exists(), target
 
 

@@ -126,6 +126,7 @@ class ArmTaskSpaceScenario(Scenario):
         specs = check_scenario_objectives(self.objectives, count,
                                           "null direction (or set null_directions)",
                                           ARM_OBJECTIVES, f"a fixed arm ({self.robot.urdf})")
+        self._check_urdf_limits(plant, arm, specs)
         g = self.controller
         if isinstance(g, MultiPriority):
             g.validate("controller", len(specs), num_reduced=n)
@@ -142,6 +143,25 @@ class ArmTaskSpaceScenario(Scenario):
             raise ScenarioError(f"field 'q0': the main task (end-effector position) is "
                                 f"singular at the start: smallest singular value {sigma:.3g} "
                                 f"< singularity_threshold {self.singularity_threshold:g}")
+
+
+    def _check_urdf_limits(self, plant, arm, specs):
+        """The limits the methods read from the URDF are there: joint ranges
+        for the joint-limit objective, speed limits for the fuzzy planner."""
+        ranges = np.isfinite(plant.GetPositionLowerLimits()) & np.isfinite(
+            plant.GetPositionUpperLimits())
+        for k, spec in enumerate(specs):
+            if spec.name == "joint_limits" and not ranges.all():
+                joint = arm.joints[int(np.flatnonzero(~ranges)[0])]
+                raise ScenarioError(f"field 'objectives[{k}]': !JointLimitsSpec needs every "
+                                    f"controlled joint's range, and {joint!r} has none in "
+                                    f"the URDF (<limit lower upper>)")
+        speeds = np.isfinite(plant.GetVelocityUpperLimits())
+        if isinstance(self.controller, Rannc) and not speeds.all():
+            joint = arm.joints[int(np.flatnonzero(~speeds)[0])]
+            raise ScenarioError(f"field 'robot.urdf': the fuzzy planner (!Rannc) shares out the "
+                                f"joints' speed limits, and {joint!r} has none in the URDF "
+                                f"(<limit velocity>)")
 
 
 @functools.lru_cache(maxsize=16)

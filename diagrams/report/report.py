@@ -10,8 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.loading.scenario_io import scenario_ids
+from diagrams.loading.scenario_io import load_scenario, scenario_ids
 from diagrams.report.plots import figure_caption
+from systems.plants.urdf_arm import (INSTALL_HINT, KNOWN_ROBOTS, ROBOT_PACKAGE,
+                                     robot_package_installed)
 from diagrams.report.report_learning import REPEATED, repeated_path_section
 from diagrams.running.batch import ScenarioJob, run_scenarios
 from diagrams.running.metrics import SETTLE_TIME, W2_WINDOW
@@ -349,6 +351,15 @@ def figure_lines(figures, out_dir):
     return lines
 
 
+def needs_robot_package(name):
+    """True for a shipped scenario whose robot is a named robot of example-robot-data."""
+    from diagrams.running.run import SCHEMAS
+    _, scenario = load_scenario(name, SCHEMAS)
+    robot = getattr(scenario, "robot", None)
+    arm = getattr(robot, "arm", robot)
+    return getattr(arm, "urdf", "") in KNOWN_ROBOTS
+
+
 def reproduce(out_dir="out", plots=True, workers=None):
     """Runs every paper scenario, writes results, figures and out/report.md;
     on a LocalCluster of `workers` processes if given (diagrams.running.batch)."""
@@ -357,6 +368,12 @@ def reproduce(out_dir="out", plots=True, workers=None):
     repeated_names = list(REPEATED.values())
     matrix_names = [n for n in matrix_scenarios()
                     if n not in PLANAR_SCENARIOS + mobile_names + repeated_names]
+    not_run = []
+    if not robot_package_installed():
+        not_run = [n for n in matrix_names if needs_robot_package(n)]
+        matrix_names = [n for n in matrix_names if n not in not_run]
+        print(f"not run: {', '.join(not_run)} ({ROBOT_PACKAGE} is not installed: "
+              f"{INSTALL_HINT})")
     # Warm-up: load the compiled kernels so that real-time factors are steady-state.
     warm_up = [ScenarioJob(name, out_dir / "warm_up", 0.01, plots=False)
                for name in [PLANAR_SCENARIOS[0]] + [
@@ -405,6 +422,10 @@ def reproduce(out_dir="out", plots=True, workers=None):
         figures[each.scenario_id] = each.figures
         summaries += _summary(each)
     lines += swap_matrix_lines(metas)
+    if not_run:
+        lines += [f"Not run (— in the table): {', '.join(f'`{n}`' for n in not_run)}, whose "
+                  f"robots come from {ROBOT_PACKAGE}, which is not installed "
+                  f"(`{INSTALL_HINT}`).", ""]
     lines += figure_lines(figures, out_dir)
     lines += ["## Run summaries", "", "```", *summaries, "```", ""]
     report = out_dir / "report.md"

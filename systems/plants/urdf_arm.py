@@ -99,6 +99,15 @@ def robot_package_root():
     return root
 
 
+def robot_package_installed():
+    """True if example-robot-data is installed."""
+    try:
+        importlib.metadata.distribution(ROBOT_PACKAGE)
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    return True
+
+
 def resolve_urdf(urdf):
     """(path of the URDF, the KnownRobot or None) for a name or a path."""
     if urdf in KNOWN_ROBOTS:
