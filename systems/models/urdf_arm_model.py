@@ -22,6 +22,7 @@ the plant's (systems.models.model_queries.FixedBaseDynamics).
 """
 
 import numpy as np
+from numba import njit
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from systems.models.model_queries import FixedBaseDynamics, ModelQueries
@@ -30,15 +31,21 @@ from systems.models.rigid_body_tree import joint_damping
 TASK_DIM = 3
 
 
+@njit(cache=True)
 def jacobian_derivatives_from_spatial(J_spatial):
     """dJ (n, 3, n), dJ[k][:, j] = ∂v_j/∂q_k = ω_min(j,k) × v_max(j,k), from
     the spatial Jacobian [ω; v] (6×n) of a point (module doc)."""
-    omega, v = J_spatial[:3], J_spatial[3:]
     n = J_spatial.shape[1]
-    k, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
-    low, high = np.minimum(j, k), np.maximum(j, k)
-    cross = np.cross(omega[:, low.ravel()].T, v[:, high.ravel()].T)  # (n·n, 3)
-    return cross.reshape(n, n, 3).transpose(0, 2, 1).copy()
+    dJ = np.empty((n, 3, n))
+    for k in range(n):
+        for j in range(n):
+            a, b = min(j, k), max(j, k)
+            wx, wy, wz = J_spatial[0, a], J_spatial[1, a], J_spatial[2, a]
+            vx, vy, vz = J_spatial[3, b], J_spatial[4, b], J_spatial[5, b]
+            dJ[k, 0, j] = wy * vz - wz * vy
+            dJ[k, 1, j] = wz * vx - wx * vz
+            dJ[k, 2, j] = wx * vy - wy * vx
+    return dJ
 
 
 class UrdfArmModel(FixedBaseDynamics, ModelQueries):
@@ -64,6 +71,7 @@ class UrdfArmModel(FixedBaseDynamics, ModelQueries):
         self._world = plant.world_frame()
         self.context = plant.CreateDefaultContext()
         self._query_context = plant.CreateDefaultContext()
+        self._last_q, self._last = None, None
         self._damping = joint_damping(plant)
         self._S_bar = np.eye(n)
         self._zero = np.zeros(n)
@@ -80,17 +88,25 @@ class UrdfArmModel(FixedBaseDynamics, ModelQueries):
             context, JacobianWrtVariable.kV, self.end_effector, self._origin, self._world,
             self._world)
 
+    def _at(self, q):
+        """(x, [ω; v] (6×n)) at q, from the query context; the last q's are
+        kept, since a control step asks for the same q several times."""
+        if self._last_q is None or not np.array_equal(q, self._last_q):
+            context = self._query_context
+            self.plant.SetPositions(context, q)
+            self._last = (self.end_effector.CalcPoseInWorld(context).translation().copy(),
+                          self._spatial_jacobian(context))
+            self._last_q = np.array(q, dtype=float)
+        return self._last
+
     def kinematics(self, q):
         """(x (3), J (3, n)), new arrays: the main task for EgpmResolver and the objectives."""
-        context = self._query_context
-        self.plant.SetPositions(context, q)
-        x = self.end_effector.CalcPoseInWorld(context).translation().copy()
-        return x, self._spatial_jacobian(context)[3:].copy()
+        x, J_spatial = self._at(q)
+        return x.copy(), J_spatial[3:].copy()
 
     def jacobian_derivatives(self, q):
         """dJ (n, 3, n), dJ[k] = ∂J/∂q_k (exact, module doc)."""
-        self.plant.SetPositions(self._query_context, q)
-        return jacobian_derivatives_from_spatial(self._spatial_jacobian(self._query_context))
+        return jacobian_derivatives_from_spatial(self._at(q)[1])
 
     # -- state --------------------------------------------------------------------------
 
