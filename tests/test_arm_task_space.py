@@ -93,3 +93,23 @@ def test_a_path_speed_on_a_fixed_base_is_refused():
     _, scenario = load_scenario("ur5_dls_gpm", SCHEMAS)
     with pytest.raises(ScenarioError, match="'path.speed'"):
         dc.replace(scenario, path=dc.replace(scenario.path, speed=0.1)).validate()
+
+
+def test_the_urdfs_visual_meshes_load_for_meshcat():
+    """With a SceneGraph (what --meshcat builds), every Panda link with a <visual>
+    mesh in the file has its mesh as an illustration geometry."""
+    from pydrake.geometry import Mesh, Role
+    from pydrake.systems.framework import DiagramBuilder
+
+    from diagrams.builders.arm_task_space import AddArmPlant
+    _, scenario = load_scenario("panda_dls_gpm", SCHEMAS)
+    plant, scene_graph = AddArmPlant(DiagramBuilder(), scenario, with_scene_graph=True)
+    inspector = scene_graph.model_inspector()
+    meshes = {}
+    for geometry in inspector.GetAllGeometryIds(Role.kIllustration):
+        shape = inspector.GetShape(geometry)
+        if isinstance(shape, Mesh):
+            body = plant.GetBodyFromFrameId(inspector.GetFrameId(geometry))
+            meshes[body.name()] = shape.extension()
+    assert {f"panda_link{i}" for i in range(8)} <= set(meshes)
+    assert set(meshes.values()) == {".dae"}

@@ -227,6 +227,7 @@ def BuildArmTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolve
     visualizer = None
     if meshcat is not None:
         visualizer = add_meshcat(builder, scene_graph, meshcat)
+        meshcat.SetCameraPose(start + [1.2, -1.2, 0.5], start - [0.0, 0.0, 0.3])
         desired = [end_effector_path(t, tuple(start), 0.0, p.amplitude_y, p.rate_y,
                                      p.amplitude_z, p.rate_z)[0]
                    for t in np.arange(0.0, scenario.duration, scenario.log_period)]
