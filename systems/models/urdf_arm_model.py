@@ -21,6 +21,8 @@ path have zero columns, and the formula gives 0 for them). The dynamics are
 the plant's (systems.models.model_queries.FixedBaseDynamics).
 """
 
+import dataclasses as dc
+
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
@@ -39,6 +41,32 @@ def jacobian_derivatives_from_spatial(J_spatial):
     low, high = np.minimum(j, k), np.maximum(j, k)
     cross = np.cross(omega[:, low.ravel()].T, v[:, high.ravel()].T)  # (n·n, 3)
     return cross.reshape(n, n, 3).transpose(0, 2, 1).copy()
+
+
+@dc.dataclass(frozen=True)
+class ArmLimits:
+    """The limits of a fixed-base arm's joints, each (n,) in the plant's
+    velocity order: positions lower, upper (rad or m), speeds velocity
+    (rad/s or m/s, symmetric: |q̇| ≤ velocity), efforts effort (N m or N,
+    |τ| ≤ effort); ±∞ where the URDF gives none."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+
+
+def arm_limits(plant):
+    """ArmLimits of a finalized fixed-base plant (q̇ = v): Drake's joint
+    limits (a URDF's <limit lower upper velocity>) and each joint's
+    actuator effort limit (<limit effort>; ∞ for an unactuated joint)."""
+    effort = np.full(plant.num_velocities(), np.inf)
+    for index in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(index)
+        effort[actuator.joint().velocity_start()] = actuator.effort_limit()
+    velocity = np.minimum(-plant.GetVelocityLowerLimits(), plant.GetVelocityUpperLimits())
+    return ArmLimits(plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits(), velocity,
+                     effort)
 
 
 class UrdfArmModel(FixedBaseDynamics, ModelQueries):
@@ -72,6 +100,11 @@ class UrdfArmModel(FixedBaseDynamics, ModelQueries):
         self._tip = None
         self._M = None
         self._V_bar_w = np.empty(n)
+        # The critical points: each joint's child-link origin (velocity order), then E.
+        children = {plant.get_joint(j).velocity_start(): plant.get_joint(j).child_body()
+                    for j in plant.GetJointIndices() if plant.get_joint(j).num_velocities()}
+        self.critical_frames = [children[k].body_frame() for k in sorted(children)] + \
+            [self.end_effector]
 
     # -- at any q (the query context) ---------------------------------------------------
 
@@ -86,6 +119,20 @@ class UrdfArmModel(FixedBaseDynamics, ModelQueries):
         self.plant.SetPositions(context, q)
         x = self.end_effector.CalcPoseInWorld(context).translation().copy()
         return x, self._spatial_jacobian(context)[3:].copy()
+
+    def critical_points(self, q):
+        """(points (k, 3), m; Jacobians (k, 3, n)) at q of `critical_frames`'
+        origins (k = n + 1: the controlled joints' child links, then E), for
+        the obstacle-distance objective."""
+        context = self._query_context
+        self.plant.SetPositions(context, q)
+        k, n = len(self.critical_frames), self.num_velocities
+        points, jacobians = np.empty((k, 3)), np.empty((k, 3, n))
+        for i, frame in enumerate(self.critical_frames):
+            points[i] = frame.CalcPoseInWorld(context).translation()
+            jacobians[i] = self.plant.CalcJacobianTranslationalVelocity(
+                context, JacobianWrtVariable.kV, frame, self._origin, self._world, self._world)
+        return points, jacobians
 
     def jacobian_derivatives(self, q):
         """dJ (n, 3, n), dJ[k] = ∂J/∂q_k (exact, module doc)."""
