@@ -7,6 +7,9 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.geometry import Role
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.framework import DiagramBuilder
 
 import systems.plants.urdf_arm as urdf_arm
 from systems.plants.mobile_manipulator import RobotDataError
@@ -77,7 +80,40 @@ def test_relative_mesh_paths_are_made_absolute(tmp_path):
     visual = '<visual><geometry><mesh filename="meshes/l1.obj"/></geometry></visual>'
     path = two_link(tmp_path, l1=link("l1", extra=visual))
     text = arm_urdf(UrdfArmDescription(path, "tip"))[0]
-    assert f'filename="{tmp_path.resolve() / "meshes/l1.obj"}"' in text
+    assert f'filename="{(tmp_path.resolve() / "meshes/l1.obj").as_uri()}"' in text
+
+
+OBJ = "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+PACKAGE_XML = ('<?xml version="1.0"?><package format="2"><name>{}</name><version>0.0.0</version>'
+               '<description>d</description><maintainer email="m@example.com">m</maintainer>'
+               '<license>BSD</license></package>')
+
+
+def test_meshes_by_package_and_relative_path_load(tmp_path):
+    """A URDF in a ROS package (package.xml two folders up) whose visuals name
+    their mesh by package:// and by a path relative to the file: both load."""
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes/box.obj").write_text(OBJ)
+    (tmp_path / "package.xml").write_text(PACKAGE_XML.format("my_arm"))
+    (tmp_path / "urdf").mkdir()
+    visuals = "".join(f'<visual><geometry><mesh filename="{name}"/></geometry></visual>'
+                      for name in ("package://my_arm/meshes/box.obj", "../meshes/box.obj"))
+    path = two_link(tmp_path / "urdf", l1=link("l1", extra=visuals))
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    urdf_arm.AddUrdfArm(plant, UrdfArmDescription(path, "tip"))
+    plant.Finalize()
+    assert scene_graph.model_inspector().NumGeometriesWithRole(Role.kIllustration) == 2
+
+
+def test_weld_to_world_in_the_file_is_kept(tmp_path):
+    """A fixed joint from `world` in the file places the root (once: not welded twice)."""
+    weld = ('<link name="world"/><joint name="w" type="fixed"><parent link="world"/>'
+            '<child link="base"/><origin xyz="1 2 3"/></joint>')
+    plant, _ = MakeUrdfArmPlant(UrdfArmDescription(two_link(tmp_path, world=weld), "tip"))
+    context = plant.CreateDefaultContext()
+    p = plant.GetFrameByName("tip").CalcPoseInWorld(context).translation()
+    np.testing.assert_allclose(p, [1.0, 2.0, 4.3], atol=1e-15)
 
 
 def test_unknown_end_effector(tmp_path):

@@ -227,7 +227,7 @@ def arm_urdf(description):
     for mesh in root.iter("mesh"):  # the text is parsed without the file's folder
         filename = mesh.get("filename", "")
         if filename and "://" not in filename and not Path(filename).is_absolute():
-            mesh.set("filename", str(path.parent.resolve() / filename))
+            mesh.set("filename", (path.parent.resolve() / filename).resolve().as_uri())
     for transmission in root.findall("transmission"):
         root.remove(transmission)
     for joint in joints.values():  # tags Drake's parser ignores (with a warning each)
