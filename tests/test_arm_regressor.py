@@ -19,8 +19,8 @@ try:
 except importlib.metadata.PackageNotFoundError:
     pytest.skip(f"{ROBOT_PACKAGE} is not installed", allow_module_level=True)
 
-# robot → (number of base parameters, joints): 43 + 7 frictions (Gaz et al. 2019 find
-# the same 43 for the Panda), 36 + 6.
+# robot → (number of base parameters, joints): 43 inertial combinations + 7 frictions,
+# 36 + 6 (measured: the rank of Y stacked at random states).
 EXPECTED = {"panda": (50, 7), "ur5": (42, 6)}
 RELATIVE = 1e-10
 
