@@ -2,7 +2,7 @@
 on the Panda: its limits are the URDF's (and Pinocchio's), the critical
 points are Pinocchio's joint origins with finite-difference Jacobians, and
 the gradients of manipulability, joint limits and obstacle distance agree
-with central differences of their values."""
+with central differences of their values (on the Panda and the UR5)."""
 
 import importlib.metadata
 import xml.etree.ElementTree as ET
@@ -93,19 +93,28 @@ def test_critical_points(panda):
         assert np.abs(jacobians[0]).max() == 0.0 and np.abs(jacobians[7]).max() > 0.1
 
 
+@pytest.fixture(scope="module")
+def ur5():
+    plant, arm = MakeUrdfArmPlant(UrdfArmDescription("ur5"))
+    return plant, arm, UrdfArmModel(plant, arm.end_effector)
+
+
+@pytest.mark.parametrize("robot", ["panda", "ur5"])
 @pytest.mark.parametrize("name", ["manipulability", "joint_limits", "obstacle_distance"])
-def test_gradients_against_central_differences(panda, name):
-    plant, _, model = panda
-    objectives = build_objectives([name], arm_objective_model(model, obstacles=[[0.4, 0.3, 0.5],
-                                                                                [-0.3, 0.2, 0.9]]))
-    objective = objectives.objectives[0]
-    step = 1e-6
+def test_gradients_against_central_differences(request, robot, name):
+    plant, _, model = request.getfixturevalue(robot)
+    n = plant.num_velocities()
+    obstacles = [[0.6, 0.4, 0.2], [-0.5, -0.5, 0.6]]
+    objective = build_objectives([name], arm_objective_model(model, obstacles)).objectives[0]
+    step, moving = 1e-6, []
     for q in random_q(plant, 4, seed=2):
         w, gradient = objective(q)
         fd = np.array([(objective(q + step * e)[0] - objective(q - step * e)[0]) / (2 * step)
-                       for e in np.eye(7)])
+                       for e in np.eye(n)])
         np.testing.assert_allclose(gradient, fd, rtol=0, atol=1e-7 * max(1.0, abs(w)))
-        assert np.abs(gradient).max() > 1e-3
+        # (the obstacle's nearest point may be link 1's origin, which no joint moves)
+        moving.append(np.abs(gradient).max() > 1e-3)
         if name == "manipulability":
             _, J = model.kinematics(q)
             assert w == pytest.approx(np.sqrt(np.linalg.det(J @ J.T)), rel=1e-12)
+    assert sum(moving) >= (2 if name == "obstacle_distance" else 4)

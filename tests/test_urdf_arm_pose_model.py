@@ -12,6 +12,8 @@ from pydrake.math import RotationMatrix
 
 from systems.models.urdf_arm_pose_model import (UrdfArmPoseModel, hat, left_jacobian_inverse,
                                                 left_jacobian_inverse_rate, so3_log)
+from systems.objectives.objective_specs import build_objectives
+from systems.objectives.urdf_arm_objectives import arm_objective_model
 from systems.plants.urdf_arm import ROBOT_PACKAGE, UrdfArmDescription, MakeUrdfArmPlant
 
 rng = np.random.default_rng(30)
@@ -103,3 +105,18 @@ def test_pose_kinematics(panda):
             / (2 * step) @ qdot
         np.testing.assert_allclose(Jdot_qdot, fd, rtol=0, atol=1e-7)
         assert np.abs(Jdot_qdot[3:]).max() > 1e-2
+
+
+def test_pose_manipulability_gradient(panda):
+    """The manipulability of the 6-row J, its gradient from the closed-form
+    ∂J/∂q against central differences of its value."""
+    objective = build_objectives(["manipulability"], arm_objective_model(panda)).objectives[0]
+    step = 1e-6
+    for _ in range(3):
+        q = NOMINAL + rng.uniform(-0.4, 0.4, 7)
+        w, gradient = objective(q)
+        assert w > 1e-3
+        fd = np.array([(objective.value(q + step * e) - objective.value(q - step * e)) / (2 * step)
+                       for e in np.eye(7)])
+        np.testing.assert_allclose(gradient, fd, rtol=0, atol=1e-7)
+        assert np.abs(gradient).max() > 1e-3
