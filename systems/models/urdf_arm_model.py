@@ -18,7 +18,10 @@ order is topological (Drake's):
 
 (the joint nearer the base rotates the farther one's column; joints off E's
 path have zero columns, and the formula gives 0 for them). The dynamics are
-the plant's (systems.models.model_queries.FixedBaseDynamics).
+the plant's (systems.models.model_queries.FixedBaseDynamics). For the
+secondary objectives: `critical_points` (the joints' child-link origins and
+E) and `arm_limits` (the URDF's position, velocity and effort limits); with
+orientation rows: systems.models.urdf_arm_pose_model.
 """
 
 import dataclasses as dc
