@@ -184,7 +184,8 @@ def test_missing_file(tmp_path):
     ({"j2": joint("j2", "l1", "base")}, "j2"),  # a loop
 ])
 def test_xml_that_drake_refuses(tmp_path, change, words):
-    assert words in refused(UrdfArmDescription(two_link(tmp_path, **change), "l1"), "robot.urdf")
+    message = refused(UrdfArmDescription(two_link(tmp_path, **change), "l1"), "robot.urdf")
+    assert words in message and "<literal-string>" not in message
 
 
 @pytest.mark.parametrize("change, words", [

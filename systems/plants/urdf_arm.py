@@ -28,6 +28,7 @@ Every problem with the description raises RobotDataError naming the field
 import dataclasses as dc
 import importlib.metadata
 import math
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -206,7 +207,7 @@ def arm_urdf(description):
                              f"{path.name} (links: {', '.join(e.get('name') for e in root.findall('link'))})")
     for link in root.findall("link"):  # Drake replaces a negative mass, with a warning
         mass = link.find("inertial/mass")
-        if mass is not None and not float(_number(mass.get("value", "0"))) >= 0.0:
+        if mass is not None and not _number(mass.get("value", "0")) >= 0.0:
             raise RobotDataError("robot.urdf", f"link {link.get('name')!r} has mass "
                                  f"{mass.get('value')}: a mass is finite and ≥ 0")
     effort = []
@@ -297,9 +298,10 @@ def AddUrdfArm(plant, description, parent_frame=None, X_PB=None):
         _add_enclosing_packages(parser.package_map(), path)
     try:
         (instance,) = parser.AddModelsFromString(text, "urdf")
-    except Exception as e:  # Drake's parser: RuntimeError, or SystemExit from a failed check
+    except Exception as e:  # whatever Drake's parser raises (RuntimeError so far)
         first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        first = first.replace("<literal-string>.urdf:1: error: ", "")
+        # (the line is of the rewritten text, not of the file)
+        first = re.sub(r"^<literal-string>\.urdf:\d+: error: ", "", first)
         raise RobotDataError("robot.urdf", f"{path} does not parse: {first}") from None
     world = plant.world_body()
     roots = [plant.get_body(index) for index in plant.GetBodyIndices(instance)
