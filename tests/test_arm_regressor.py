@@ -10,9 +10,11 @@ import pytest
 from pydrake.multibody.tree import MultibodyForces
 
 from systems.models.base_parameter_regressor import MakeArmRegressor
-from systems.models.rigid_body_tree import TreeModel
+from systems.models.rigid_body_tree import TreeModel, tree_kinematics, tree_point_kinematics
 from systems.models.tree_regressor import inertial_parameters, tree_regressor
-from systems.plants.urdf_arm import ROBOT_PACKAGE, UrdfArmDescription, MakeUrdfArmPlant, arm_urdf
+from systems.models.urdf_arm_model import UrdfArmModel
+from systems.plants.urdf_arm import (KNOWN_ROBOTS, ROBOT_PACKAGE, UrdfArmDescription,
+                                     MakeUrdfArmPlant, arm_urdf)
 
 try:
     importlib.metadata.distribution(ROBOT_PACKAGE)
@@ -44,16 +46,27 @@ def close(actual, expected):
 
 def test_tree_model_is_the_plant(arm):
     """TreeModel's M and h = C q̇ − τ_g are the plant's (the Panda's joint
-    frames have arbitrary rpy origins, welds lumped: the hand, the fingers)."""
-    _, plant, _ = arm
+    frames have arbitrary rpy origins, welds lumped: the hand, the fingers),
+    and so are the end effector's p, J and J̇ q̇ by `tree_point_kinematics`."""
+    name, plant, _ = arm
     tree = TreeModel(plant)
+    model = UrdfArmModel(plant, KNOWN_ROBOTS[name].end_effector)
+    link, p_L = tree.point_in_link(model.end_effector)
+    n = plant.num_velocities()
     context = plant.CreateDefaultContext()
-    for q, v, _, _ in states(plant.num_velocities(), 3, seed=5):
+    for q, v, _, _ in states(n, 3, seed=5):
         plant.SetPositions(context, q)
         plant.SetVelocities(context, v)
         M, h = tree(q, v)
         close(M, plant.CalcMassMatrix(context))
         close(h, plant.CalcBiasTerm(context) - plant.CalcGravityGeneralizedForces(context))
+        R, o, z = np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3))
+        tree_kinematics(q, tree.links, R, o, z, np.empty((n, 3)), np.empty((n, 3, 3)))
+        p, J, Jdot_v = np.empty(3), np.empty((3, n)), np.empty(3)
+        tree_point_kinematics(tree.links, R, o, z, v, link, p_L, p, J, Jdot_v)
+        model.set_state(q, v)
+        for ours, drakes in zip((p, J, Jdot_v), model.calc_task_kinematics()):
+            close(ours, drakes)
 
 
 def test_sizes_and_names(arm):
