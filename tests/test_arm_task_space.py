@@ -113,3 +113,35 @@ def test_the_urdfs_visual_meshes_load_for_meshcat():
             meshes[body.name()] = shape.extension()
     assert {f"panda_link{i}" for i in range(8)} <= set(meshes)
     assert set(meshes.values()) == {".dae"}
+
+
+def test_the_obstacle_distance_objective_pushes_the_arm_away():
+    """DLS-GPM with our null-space term on the UR5, an obstacle 0.15 m beside
+    the forearm's origin, which the path brings nearer: climbing the
+    obstacle-distance gradient (α = 5) ends farther from it than α = 0."""
+    from systems.models.urdf_arm_model import UrdfArmModel
+    from systems.objectives.objective_specs import ObstacleDistanceSpec
+    _, scenario = load_scenario("ur5_dls_gpm", SCHEMAS)
+    plant, arm = scenario.arm()
+    points, _ = UrdfArmModel(plant, arm.end_effector).critical_points(
+        scenario.initial_positions())
+    obstacle = (points[3] + [0.0, 0.15, 0.0]).tolist()
+    final = {}
+    for alpha in (0.0, 5.0):
+        variant = dc.replace(with_duration(scenario, 1.0), obstacles=[obstacle],
+                             objectives=[ObstacleDistanceSpec(d_safe=0.3)],
+                             controller=dc.replace(scenario.controller, K_N=10.0,
+                                                   objective="obstacle_distance", alpha=alpha))
+        arrays, meta = simulate(build(variant), "ur5_obstacle", quiet=True)
+        assert meta["completed"]
+        final[alpha] = arrays["objectives"][-1, 0]
+    assert final[5.0] > final[0.0] + 0.005  # measured: 0.052 against 0.041 m
+
+
+def test_the_obstacle_objective_needs_obstacles():
+    from systems.objectives.objective_specs import ObstacleDistanceSpec
+    _, scenario = load_scenario("ur5_dls_gpm", SCHEMAS)
+    with pytest.raises(ScenarioError, match="'obstacles'"):
+        dc.replace(scenario, objectives=[ObstacleDistanceSpec()],
+                   controller=dc.replace(scenario.controller,
+                                         objective="obstacle_distance")).validate()

@@ -40,7 +40,8 @@ from diagrams.running.simulate import BuiltDiagram, ExportOutputs
 from systems.controllers.multipriority_controller import MultiPriorityController
 from systems.models.base_parameter_regressor import MakeArmRegressor
 from systems.models.urdf_arm_model import TASK_DIM, UrdfArmModel
-from systems.objectives.objective_specs import ObjectiveModel, build_objectives
+from systems.objectives.objective_specs import build_objectives
+from systems.objectives.urdf_arm_objectives import arm_objective_model
 from systems.plants.mobile_manipulator import RobotDataError
 from systems.plants.urdf_arm import AddUrdfArm
 from systems.primitives.task_space_error import TaskSpaceError
@@ -50,17 +51,6 @@ from systems.trajectories.end_effector_trajectory import EndEffectorTrajectory, 
 
 CONTROLLER_ROLES = {Rannc.name: PLANAR_TASK_SPACE_ROLES, DlsGpm.name: PLANAR_DLS_GPM_ROLES,
                     MultiPriority.name: MOBILE_MULTIPRIORITY_ROLES}
-
-
-def objective_model(model):
-    """The arm's callables for the secondary objectives, the joint ranges the URDF's."""
-    plant, n = model.plant, model.num_reduced
-    return ObjectiveModel(
-        num_reduced=n, kinematics=model.kinematics,
-        jacobian_derivatives=model.jacobian_derivatives,
-        joint_position_indices=list(range(n)), joint_reduced_indices=list(range(n)),
-        joint_lower=plant.GetPositionLowerLimits().tolist(),
-        joint_upper=plant.GetPositionUpperLimits().tolist())
 
 
 def role_sizes(scenario):
@@ -169,7 +159,8 @@ def BuildArmTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolve
 
     def objective_set():
         try:
-            return build_objectives(scenario.objectives, objective_model(model))
+            return build_objectives(scenario.objectives,
+                                    arm_objective_model(model, scenario.obstacles))
         except ValueError as e:
             raise ScenarioError(f"field 'objectives': {e}") from None
 

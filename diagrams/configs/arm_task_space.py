@@ -28,7 +28,7 @@ from systems.primitives.small_linalg import smallest_singular_value
 from systems.trajectories.end_effector_trajectory import EndEffectorPath
 
 # The objectives a fixed arm provides (no support forces: no tip_over).
-ARM_OBJECTIVES = ("manipulability", "joint_limits")
+ARM_OBJECTIVES = ("manipulability", "joint_limits", "obstacle_distance")
 
 
 def _arm_path():
@@ -58,6 +58,9 @@ class ArmTaskSpaceScenario(Scenario):
     # Secondary objectives in priority order (ARM_OBJECTIVES).
     objectives: list[ObjectiveSpec] = dc.field(default_factory=lambda: [
         ManipulabilitySpec(w1_safe=0.05), JointLimitsSpec()])
+    # Point obstacles (x, y, z in the world, m) of the obstacle-distance objective,
+    # from the critical points (the controlled joints' child-link origins and E).
+    obstacles: list[list[float]] = dc.field(default_factory=list)
     # EGPM's null directions per objective (one entry per objective, summing
     # to n − 3; [] = one each).
     null_directions: list[int] = dc.field(default_factory=list)
@@ -127,6 +130,11 @@ class ArmTaskSpaceScenario(Scenario):
                                           "null direction (or set null_directions)",
                                           ARM_OBJECTIVES, f"a fixed arm ({self.robot.urdf})")
         self._check_urdf_limits(plant, arm, specs)
+        for k, point in enumerate(self.obstacles):
+            require_length(f"obstacles[{k}]", point, 3)
+        if any(spec.name == "obstacle_distance" for spec in specs) and not self.obstacles:
+            raise ScenarioError("field 'obstacles' must list at least one point (x, y, z) for "
+                                "!ObstacleDistanceSpec")
         g = self.controller
         if isinstance(g, MultiPriority):
             g.validate("controller", len(specs), num_reduced=n)

@@ -13,13 +13,10 @@ from systems.objectives.objective_specs import ObjectiveModel
 def arm_objective_model(model, obstacles=()):
     """ObjectiveModel of a systems.models.urdf_arm_model.UrdfArmModel, every
     joint in the joint-limit objective with the plant's position limits
-    (ValueError naming a joint without finite ones), obstacles (o, 3) in m."""
+    (a scenario refuses the joint-limit objective on joints without finite
+    ones: diagrams.configs.arm_task_space), obstacles (o, 3) in m."""
     n = model.num_reduced
     limits = arm_limits(model.plant)
-    for k in range(n):
-        if not (np.isfinite(limits.lower[k]) and np.isfinite(limits.upper[k])):
-            raise ValueError(f"joint-limit objective: position {k} "
-                             f"({model.plant.GetPositionNames()[k]}) has no finite limits")
     return ObjectiveModel(
         num_reduced=n, kinematics=model.kinematics,
         jacobian_derivatives=model.jacobian_derivatives,
