@@ -22,13 +22,15 @@ from diagrams.builders.mobile_multipriority import (REDUCED_SPEEDS, AddTaskRefer
                                                     MakeMobileMultiPriorityController,
                                                     MakeMobileMultiPriorityResolver,
                                                     MakeMobileRegressor)
-from diagrams.builders.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES,
-                                     present_outputs)
+from diagrams.builders.roles import (DLS_GPM_ROLES, HIERARCHICAL_QP_ROLES,
+                                     MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES, present_outputs)
 from diagrams.builders.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain,
-                                                 AddGivenOrNamed, AddObjectives, CheckGivenSystems,
+                                                 AddGivenOrNamed, AddHierarchicalQpController,
+                                                 AddObjectives, CheckGivenSystems,
                                                  adaptation_step_port)
 from diagrams.builders.uncertainty import AppliedActuation, MeasuredState
 from diagrams.builders.visualization import DESIRED_COLOR, PathTrail, draw_path
+from diagrams.configs.hierarchical_qp import HierarchicalQp
 from diagrams.configs.mobile_control import DlsGpm, MobileControlScenario, Rannc
 from diagrams.configs.multipriority import TASK_DIM, MultiPriority
 from diagrams.loading.scenario_edits import check_scenario
@@ -44,6 +46,7 @@ from systems.objectives.closed_form_objectives import OBJECTIVE_KINDS, ClosedFor
 from systems.objectives.objective_specs import (OBJECTIVE_SPECS, ObjectiveModel, build_objectives,
                                                 check_objective_specs)
 from systems.objectives.secondary_objectives import ObjectiveSet
+from systems.objectives.support_force_map import SupportForceMap
 from systems.objectives.support_forces import QuasiStaticSupport, tip_over_objective
 from systems.plants.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI
 from systems.primitives.task_space_error import TaskSpaceError
@@ -89,7 +92,8 @@ def role_sizes(scenario):
 
 # The roles of each controller's diagram, by the controller's name.
 CONTROLLER_ROLES = {Rannc.name: MOBILE_ROLES, DlsGpm.name: DLS_GPM_ROLES,
-                    MultiPriority.name: MOBILE_MULTIPRIORITY_ROLES}
+                    MultiPriority.name: MOBILE_MULTIPRIORITY_ROLES,
+                    HierarchicalQp.name: HIERARCHICAL_QP_ROLES}
 
 
 def MakeObjectiveSet(scenario, objectives=None):
@@ -222,7 +226,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         builder.Connect(state, trail.get_input_port())
     objectives, objective_names = AddObjectives(
         builder, objectives, lambda: MakeObjectiveSet(scenario), plant, measured,
-        len(scenario.objectives), every_gradient=isinstance(scenario.controller, Rannc))
+        len(scenario.objectives), every_gradient=isinstance(scenario.controller,
+                                                            (Rannc, HierarchicalQp)))
     builder.Connect(support.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
@@ -247,6 +252,17 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
         checks.append(LoopMarginCheck(
             MobileManipulatorModel(params, plant), None, plant, REDUCED_SPEEDS,
             ["q̇_L", "q̇_R", "q̇_1", "q̇_2", "q̇_3"], g.K, h, g.loop_margin_check_period))
+    elif isinstance(g, HierarchicalQp):
+        model = MobileManipulatorModel(params)  # the controller's: the nominal robot
+        wheels_free = [np.inf, np.inf]  # the wheels' angles have no limits
+        chain = AddHierarchicalQpController(
+            builder, g, model, measured, trajectory, objectives, len(scenario.objectives), h,
+            roles=roles, support_map=SupportForceMap(model.plant, params, scenario.drift_rate),
+            limits=(list(params.effort_limits), list(params.speed_limits),
+                    [-v for v in wheels_free] + list(params.arm_lower_limits),
+                    wheels_free + list(params.arm_upper_limits)), controller=controller)
+        controller, extra_logs = chain.controller, chain.logged
+        checks += chain.checks
     else:
         chain = AddDlsGpmController(builder, g, MobileManipulatorModel(params), measured,
                                     trajectory, objectives, objective_names, h, roles=roles,

@@ -22,11 +22,14 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.builders.planar import AddPlanarPlant
-from diagrams.builders.roles import PLANAR_DLS_GPM_ROLES, PLANAR_TASK_SPACE_ROLES
+from diagrams.builders.roles import (PLANAR_DLS_GPM_ROLES, PLANAR_HIERARCHICAL_QP_ROLES,
+                                     PLANAR_TASK_SPACE_ROLES)
 from diagrams.builders.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain,
-                                                 AddGivenOrNamed, AddObjectives, CheckGivenSystems,
+                                                 AddGivenOrNamed, AddHierarchicalQpController,
+                                                 AddObjectives, CheckGivenSystems,
                                                  adaptation_step_port)
 from diagrams.builders.uncertainty import AppliedActuation, MeasuredState
+from diagrams.configs.hierarchical_qp import HierarchicalQp
 from diagrams.configs.mobile_control import DlsGpm, Rannc
 from diagrams.configs.planar_task_space import PlanarTaskSpaceScenario
 from diagrams.loading.scenario_edits import check_scenario
@@ -62,7 +65,8 @@ def role_sizes(scenario):
 
 
 # The roles of each controller's diagram, by the controller's name.
-CONTROLLER_ROLES = {Rannc.name: PLANAR_TASK_SPACE_ROLES, DlsGpm.name: PLANAR_DLS_GPM_ROLES}
+CONTROLLER_ROLES = {Rannc.name: PLANAR_TASK_SPACE_ROLES, DlsGpm.name: PLANAR_DLS_GPM_ROLES,
+                    HierarchicalQp.name: PLANAR_HIERARCHICAL_QP_ROLES}
 
 
 def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolver=None,
@@ -112,7 +116,7 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
     objectives, objective_names = AddObjectives(builder, objectives, objective_set, plant,
                                                 measured, len(scenario.objectives),
                                                 every_gradient=isinstance(scenario.controller,
-                                                                          Rannc))
+                                                                          (Rannc, HierarchicalQp)))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
         model.kinematics, n, n, speeds, task_dim=TASK_DIM))
     builder.Connect(plant.get_state_output_port(), errors.GetInputPort("plant_state"))
@@ -127,6 +131,11 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
             rows=["x", "y"] + [f"s{i + 1}" for i in range(n - TASK_DIM)],
             selector_name="joint_speeds", roles=roles, resolver=resolver, planner=planner,
             controller=controller)
+    elif isinstance(g, HierarchicalQp):
+        chain = AddHierarchicalQpController(
+            builder, g, model, measured, trajectory, objectives, len(scenario.objectives), h,
+            roles=roles, limits=(None, list(scenario.speed_limits), list(scenario.joint_lower),
+                                 list(scenario.joint_upper)), controller=controller)
     else:
         chain = AddDlsGpmController(builder, g, model, measured, trajectory, objectives,
                                     objective_names, h, roles=roles, controller=controller)

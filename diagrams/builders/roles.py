@@ -189,6 +189,23 @@ PLANAR_DLS_GPM_ROLES = {
                                                ("task_error_integral", "m"))),
 }
 
+# The hierarchical QP's diagrams (!HierarchicalQp on either robot; no planner,
+# no resolver): the controller reads the objectives' gradients; on the mobile
+# robot it also logs the support forces it predicts.
+HIERARCHICAL_QP_ROLES = {role.name: role for role in (
+    *_MOBILE_COMMON,
+    Role("controller", "wheel and arm torques (N m)",
+         inputs=(("plant_state", "nx"), *_PATH_REFERENCES, ("objective_gradients", "n_s·n")),
+         outputs=(("actuation", "n"),),
+         optional_outputs=(("qddot", "n"), ("qp_relaxation", "2"),
+                           ("predicted_support_forces", "n_c"))),
+)}
+PLANAR_HIERARCHICAL_QP_ROLES = {
+    **HIERARCHICAL_QP_ROLES,
+    "controller": dc.replace(HIERARCHICAL_QP_ROLES["controller"], what="joint torques (N m)",
+                             optional_outputs=(("qddot", "n"), ("qp_relaxation", "2"))),
+}
+
 # The mobile manipulator's diagram with controller: !MultiPriority (seed 001's
 # resolver and Theorems 1, 2 in the reduced speeds; k = m + n_s task rows, p base
 # parameters of the reduced dynamics).

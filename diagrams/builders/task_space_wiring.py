@@ -201,3 +201,44 @@ def AddDlsGpmController(builder, config, model, measured, trajectory, objectives
     builder.Connect(measured, controller.GetInputPort("plant_state"))
     builder.Connect(trajectory.GetOutputPort("references"), controller.GetInputPort("references"))
     return TaskSpaceChain(controller, present_outputs(roles["controller"], controller), [])
+
+
+def AddHierarchicalQpController(builder, config, model, measured, trajectory, objectives,
+                                num_objectives, h, *, roles, limits, support_map=None,
+                                controller=None):
+    """Adds the hierarchical QP controller (HierarchicalQp `config`'s on
+    `model`, or the given one) and connects it: plant state, the
+    trajectory's references [x_d; ẋ_d; ẍ_d] and the objectives' gradients
+    (n_s·n); with a RelaxationCheck (diagrams.running.monitors) on its
+    qp_relaxation output.
+
+    Args:
+        num_objectives: n_s, the objectives' rows.
+        h: control period (s).
+        roles: the diagram's roles; the controller's optional outputs it has are logged.
+        limits: (effort (n, N m), speed (n), position lower (n), upper (n)),
+            the robot's, used where the config gives none (INF: none).
+        support_map: the affine support-force map (systems.objectives.support_force_map)
+            on a robot with wheels, else None.
+    """
+    from diagrams.running.monitors import RelaxationCheck
+    from systems.controllers.hierarchical_qp_controller import HierarchicalQpController
+    g = config
+    effort, speed, lower, upper = limits
+    alpha, weights = g.gains_of(num_objectives)
+    controller = AddGivenOrNamed(builder, controller, "hierarchical_qp", lambda: (
+        HierarchicalQpController(
+            model, num_objectives, K_P=g.K_P, K_D=g.K_D, objective_gains=alpha,
+            objective_rate=g.objective_rate, damping_gain=g.damping_gain,
+            effort_limits=list(g.effort_limits) or effort, speed_limits=speed, q_lower=lower,
+            q_upper=upper, position_horizon=g.position_horizon, support_map=support_map,
+            N_min=g.min_support_force, priorities=g.priorities, weights=weights,
+            regularization=g.regularization, control_period=h)))
+    builder.Connect(measured, controller.GetInputPort("plant_state"))
+    builder.Connect(trajectory.GetOutputPort("references"), controller.GetInputPort("references"))
+    builder.Connect(objectives.GetOutputPort("objective_gradients"),
+                    controller.GetInputPort("objective_gradients"))
+    checks = []
+    if controller.HasOutputPort("qp_relaxation"):
+        checks.append(RelaxationCheck(controller.GetOutputPort("qp_relaxation")))
+    return TaskSpaceChain(controller, present_outputs(roles["controller"], controller), checks)

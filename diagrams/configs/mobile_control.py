@@ -7,6 +7,7 @@ import typing
 
 import numpy as np
 
+from diagrams.configs.hierarchical_qp import HierarchicalQp
 from diagrams.configs.mobile import MobileRun
 from diagrams.configs.multipriority import MultiPriority
 from diagrams.loading.scenario_io import (ScenarioError, require_at_most, require_choice,
@@ -168,9 +169,10 @@ class MobileControlScenario(MobileRun):
     # Desired end-effector path.
     path: EndEffectorPath = dc.field(default_factory=EndEffectorPath)
     # The controller, its gains (and chain): !Rannc (EGPM + fuzzy planner +
-    # RANNC), !DlsGpm (the baseline) or !MultiPriority (seed 001's resolver and
-    # Theorem 1 or 2).
-    controller: typing.Union[Rannc, DlsGpm, MultiPriority] = dc.field(default_factory=Rannc)
+    # RANNC), !DlsGpm (the baseline), !MultiPriority (seed 001's resolver and
+    # Theorem 1 or 2) or !HierarchicalQp (the QP peer).
+    controller: typing.Union[Rannc, DlsGpm, MultiPriority, HierarchicalQp] = dc.field(
+        default_factory=Rannc)
     # Secondary objectives, in order (EGPM gives each one null direction;
     # MultiPriority one task row each, in this priority order):
     # specs of systems.objectives.objective_specs.ObjectiveSpec, with their parameters.

@@ -8,6 +8,7 @@ import typing
 import numpy as np
 
 from diagrams.configs.base import Scenario
+from diagrams.configs.hierarchical_qp import HierarchicalQp
 from diagrams.configs.mobile_control import (DlsGpm, Rannc, check_controller_objective,
                                              check_scenario_objectives)
 from diagrams.configs.planar import PlanarArmConfig
@@ -55,9 +56,11 @@ class PlanarTaskSpaceScenario(Scenario):
     joint_upper: list[float] = dc.field(default_factory=_four(2.5))
     # Joint-speed limits the fuzzy planner shares out (rad/s; ours).
     speed_limits: list[float] = dc.field(default_factory=_four(2.0))
-    # !Rannc (EGPM + fuzzy planner + RANNC) or !DlsGpm; gain lists have n
-    # entries (Rannc: one per row of x_E = [x, y, s1, …]) or 2 (DlsGpm K_D, K_P).
-    controller: typing.Union[Rannc, DlsGpm] = dc.field(default_factory=lambda: Rannc(
+    # !Rannc (EGPM + fuzzy planner + RANNC), !DlsGpm or !HierarchicalQp; gain
+    # lists have n entries (Rannc: one per row of x_E = [x, y, s1, …]) or 2
+    # (DlsGpm, HierarchicalQp K_D, K_P). HierarchicalQp also bounds the joints
+    # to joint_lower..joint_upper and speed_limits.
+    controller: typing.Union[Rannc, DlsGpm, HierarchicalQp] = dc.field(default_factory=lambda: Rannc(
         Lambda=[2.0] * 4, K_P=[25.0] * 4, K_I=[10.0] * 4, K=[10.0] * 4))
     # Secondary objectives, n − 2 of them, in EGPM priority order (ARM_OBJECTIVES).
     objectives: list[ObjectiveSpec] = dc.field(default_factory=lambda: [
@@ -81,9 +84,12 @@ class PlanarTaskSpaceScenario(Scenario):
         specs = check_scenario_objectives(self.objectives, n - TASK_DIM,
                                           f"null direction of {n} joints", ARM_OBJECTIVES,
                                           "the planar arm")
-        dls = isinstance(self.controller, DlsGpm)
-        self.controller.validate("controller", len(specs), n, **({"task_dim": TASK_DIM}
-                                                                   if dls else {}))
+        extra = {}
+        if isinstance(self.controller, DlsGpm):
+            extra = {"task_dim": TASK_DIM}
+        elif isinstance(self.controller, HierarchicalQp):
+            extra = {"task_dim": TASK_DIM, "needs_effort": True}
+        self.controller.validate("controller", len(specs), n, **extra)
         check_controller_objective(self.controller, specs)
         require_nonnegative("singularity_threshold", self.singularity_threshold)
         self._check_start()

@@ -338,3 +338,52 @@ class LoopMarginCheck:
 
     def metrics(self):
         return {"min_loop_margin": self._lowest[0], "min_loop_margin_time": self._lowest[1]}
+
+
+class RelaxationCheck:
+    """A check that never stops the run: reads the hierarchical QP's
+    per-step ``qp_relaxation`` [constraint groups relaxed, first level
+    skipped] from the control-step log and records a warning (type
+    "qp_relaxation", with the time, the groups relaxed and the level
+    skipped) at every step where it changes to a nonzero value; `metrics()`
+    gives the number of relaxed steps and the first one's time.
+
+    Args:
+        port: the controller's qp_relaxation output (logged every step as "qp_relaxation").
+    """
+
+    GROUPS = ("none", "position", "position, speed", "position, speed, support",
+              "all (q̈ = 0)")
+
+    def __init__(self, port):
+        self.step_keys = ("qp_relaxation",)
+        self.step_ports = {"qp_relaxation": port}
+        self.period = 0.0
+        self.warnings = []
+        self._last = (0.0, 0.0)
+        self._steps, self._first = 0, float("nan")
+
+    def __call__(self, root_context):
+        return None  # read from the step log (first_event)
+
+    def first_event(self, t, steps):
+        """Records the warnings among the samples; never an event."""
+        r = steps["qp_relaxation"]
+        relaxed = np.flatnonzero(np.any(r != 0.0, axis=1))
+        if relaxed.size and self._steps == 0:
+            self._first = float(t[relaxed[0]])
+        self._steps += int(relaxed.size)
+        for j in range(len(t)):
+            value = (float(r[j, 0]), float(r[j, 1]))
+            if value != self._last and value != (0.0, 0.0):
+                groups = self.GROUPS[min(int(value[0]), len(self.GROUPS) - 1)]
+                self.warnings.append({
+                    "type": "qp_relaxation", "time": float(t[j]), "relaxed_groups": value[0],
+                    "skipped_level": value[1],
+                    "message": f"at t = {t[j]:.4f} s: QP constraints relaxed: {groups}; "
+                               f"first level skipped: {int(value[1]) or 'none'}"})
+            self._last = value
+        return None
+
+    def metrics(self):
+        return {"qp_relaxed_steps": self._steps, "qp_first_relaxed_time": self._first}
