@@ -396,9 +396,9 @@ def test_shipped_mobile_sweep_loads():
 def test_shipped_repeated_path_sweeps_load():
     path, sweep = load_sweep("seed000_repeated_payload")
     runs = sweep_runs(path, sweep)
-    assert len(runs) == 36 and {r.scenario_id for r in runs} == {
+    assert len(runs) == 48 and {r.scenario_id for r in runs} == {
         "mm_egpm_fuzzy_nn_repeated", "mm_egpm_fuzzy_nn_repeated_pid",
-        "mm_egpm_fuzzy_nn_repeated_best_pid"}
+        "mm_egpm_fuzzy_nn_repeated_best_pid", "mm_hqp_repeated"}
     path, sweep = load_sweep("seed000_repeated_payload_dls")
     assert len(sweep_runs(path, sweep)) == 4
 
@@ -409,8 +409,8 @@ def test_the_report_says_which_method_holds_at_each_value():
     runs = sweep_runs(path, sweep)
 
     def row(run):
-        mass, learning = run.values["model_error.payload.mass"], run.values["base"].endswith(
-            "_repeated")
+        mass = run.values["model_error.payload.mass"]
+        learning = run.values["base"] == "mm_egpm_fuzzy_nn_repeated"
         ok = mass <= (1.0 if learning else 0.0) and not (mass == 1.0 and run.values[
             "controller.seed"] == 2 and learning)
         return {"completed": ok, "event": "" if ok else "lift_off: at t = 1 s",
@@ -419,7 +419,8 @@ def test_the_report_says_which_method_holds_at_each_value():
     (holds,) = [line for line in lines if line.startswith("Which keeps the task in every run, "
                                                           "by model_error.payload.mass")]
     assert holds.endswith(": 0: mm_egpm_fuzzy_nn_repeated, mm_egpm_fuzzy_nn_repeated_pid, "
-                          "mm_egpm_fuzzy_nn_repeated_best_pid; 1: none; 2: none; 3: none.")
+                          "mm_egpm_fuzzy_nn_repeated_best_pid, mm_hqp_repeated; 1: none; "
+                          "2: none; 3: none.")
 
 
 def test_dry_run_prints_the_runs_and_their_ids_and_runs_nothing(tmp_path, capsys, monkeypatch):

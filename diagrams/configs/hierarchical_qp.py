@@ -43,6 +43,10 @@ class HierarchicalQp:
     position_horizon: float = 0.1
     # N_min (N): every wheel's normal force is kept at or above it (mobile robot).
     min_support_force: float = 20.0
+    # No effect (the QP has no random element): present so that a sweep that
+    # varies controller.seed on every base (seed000_repeated_payload) can
+    # include this controller; its runs at different seeds are identical.
+    seed: int = 0
 
     def validate(self, field, num_objectives, num_reduced=5, task_dim=3, needs_effort=False):
         """ScenarioError naming `field`.<name> (task_dim end-effector rows,
@@ -68,6 +72,7 @@ class HierarchicalQp:
             require_positive(f"{field}.effort_limits", self.effort_limits)
         require_positive(f"{field}.position_horizon", self.position_horizon)
         require_nonnegative(f"{field}.min_support_force", self.min_support_force)
+        require_nonnegative(f"{field}.seed", self.seed)
 
     def gains_of(self, num_objectives):
         """(α (n_s), weights (w_ee, w_objectives (n_s), w_damping)) with the defaults filled."""

@@ -111,6 +111,48 @@ def _late_ranges(runs, rows, field):
     return "; ".join(parts)
 
 
+def _median(values):
+    v = sorted(values)
+    return math.nan if not v else 0.5 * (v[(len(v) - 1) // 2] + v[len(v) // 2])
+
+
+def wheel_sentences(runs, rows, series, fields):
+    """For each method: at the settings (same other values) where another
+    method does not keep the wheels on the ground, how often this one does,
+    and the median ratio of its rms_position_error_late to each other
+    method's where both complete (its cost in tracking)."""
+    cells = defaultdict(dict)
+    for run, row in zip(runs, rows):
+        cells[tuple(_text(run.values[f]) for f in fields)][run.values[series]] = row
+    names = list(dict.fromkeys(run.values[series] for run in runs))
+    lines = []
+    for name in names:
+        lifted = [c for c in cells.values() if name in c and any(
+            not keeps_wheels(r) for other, r in c.items() if other != name)]
+        if lifted:
+            kept = sum(keeps_wheels(c[name]) for c in lifted)
+            lines.append(f"Where another method lifts a wheel or stops ({len(lifted)} "
+                         f"settings), **{name}** keeps the wheels on the ground in {kept}.")
+        for other in names:
+            if other == name:
+                continue
+            ratios = [c[name]["rms_position_error_late"] / c[other]["rms_position_error_late"]
+                      for c in cells.values() if name in c and other in c
+                      and keeps_task(c[name], math.inf) and keeps_task(c[other], math.inf)
+                      and c[other].get("rms_position_error_late", 0.0) > 0.0]
+            if ratios and "hqp" in name:
+                lines.append(f"{name} against {other} where both complete ({len(ratios)} "
+                             f"settings): median ratio of rms_position_error_late "
+                             f"{_median(ratios):.3g} (above 1: {name} tracks worse).")
+    if any("hqp" in n for n in names):
+        lines.append("The hierarchical QP's N_i ≥ N_min is a constraint on its nominal model "
+                     "(as DLS-GPM's model, it does not know an unmodelled payload): with a "
+                     "payload it bounds the predicted, not the actual, support forces; it has "
+                     "no integral action, so a payload also costs it tracking (not a fair "
+                     "comparison of tracking with the integral and learning methods).")
+    return lines
+
+
 def sweep_sentences(sweep, runs, rows):
     """The report's sentences: per method, where it keeps the task and the
     wheels on the ground; for two methods, the same settings compared."""
@@ -154,6 +196,8 @@ def sweep_sentences(sweep, runs, rows):
             if n:
                 lines.append(f"Same settings, {n} in all ({what}): both in {both}, only {a} "
                              f"in {only_a}, only {b} in {only_b}, neither in {neither}.")
+    if series and len(groups) >= 2 and wheels:
+        lines += wheel_sentences(runs, rows, series, others)
     return lines
 
 

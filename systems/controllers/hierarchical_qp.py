@@ -47,6 +47,8 @@ GROUPS = ("support", "speed", "position")
 # Exit flags of DAQP: ≥ 1 solved (1 optimal, 2 soft optimal), −1 infeasible.
 _SOFT = 8
 _EQUALITY = 5
+# How far (in the constraints' units) a lower level's y = 0 is kept inside its bounds.
+_SLACK = 1e-7
 PRIORITIES = ("strict", "weighted")
 
 
@@ -110,7 +112,10 @@ class HierarchicalQp:
         self.task_weights = [float(w[0])] + [float(v) for v in w[1]] + (
             [float(w[2])] if damping else [])
         self.eps = float(regularization)
-        self.settings = dict(solver_settings or {})
+        # Proximal iterations (DAQP's eps_prox > 0): a level's Hessian may be
+        # nearly singular (a one-row task plus ε I); without them DAQP can report
+        # such a level infeasible.
+        self.settings = {"eps_prox": 1e-6, **(solver_settings or {})}
         self.A_tasks = np.zeros((sum(self.task_rows), n))  # the stacked task rows
         self.r_tasks = np.zeros(sum(self.task_rows))
         self.active = np.ones(len(self.task_rows), dtype=bool)  # objective rows may be void
@@ -137,6 +142,7 @@ class HierarchicalQp:
         self.relaxation = np.zeros(2)  # [groups relaxed, first level skipped]
         self.iterations = 0
         self._H = np.zeros((n, n))
+        self._C = np.zeros((n + self.num_hard, n))
         self._f = np.zeros(n)
 
     # ---- the step -----------------------------------------------------------------
@@ -196,6 +202,38 @@ class HierarchicalQp:
         self.iterations += int(info["iterations"])
         return x, flag
 
+    def _solve_in_null_space(self, tasks, kept, x0):
+        """A lower level as a QP in y, q̈ = x0 + Z y, Z a basis of the null
+        space of the kept rows (their optima A_j x0 hold exactly; no equality
+        constraints for the solver). The hard constraints' bounds are those
+        minus their value at x0, widened to hold y = 0 inside by _SLACK (x0
+        may sit on them within the solver's tolerance; a start on a
+        degenerate vertex can make DAQP report infeasibility). Returns (q̈, flag): (None, None) when
+        the kept rows leave no freedom, (None, flag) when the solver fails."""
+        n, h = self.n, self.num_hard
+        kept_rows = self.A[h:h + kept]
+        _, sigma, Vt = np.linalg.svd(kept_rows)
+        rank = int(np.sum(sigma > 1e-9 * max(sigma[0], 1.0))) if kept else 0
+        if rank >= n:
+            return None, None
+        Z = Vt[rank:].T  # (n, d)
+        H, f = self._level_cost(tasks)
+        C = self._C
+        C[:n] = np.eye(n)
+        C[n:n + h] = self.A[:h]
+        CZ = C @ Z
+        value = C @ x0
+        upper = np.maximum(self.upper[:n + h] - value, _SLACK)
+        lower = np.minimum(self.lower[:n + h] - value, -_SLACK)
+        upper[self.upper[:n + h] >= INF] = INF
+        lower[self.lower[:n + h] <= -INF] = -INF
+        y, _, flag, info = daqp.solve(Z.T @ H @ Z, Z.T @ (H @ x0 + f), CZ, upper, lower,
+                                      **self.settings)
+        self.iterations += int(info["iterations"])
+        if flag < 1 or not np.all(np.isfinite(y)):
+            return None, flag
+        return x0 + Z @ y, flag
+
     def solve(self):
         """q̈ and τ (self.qddot, self.tau) of the hierarchy at the constraints and
         the tasks set (A_tasks, r_tasks, active); returns τ."""
@@ -225,26 +263,17 @@ class HierarchicalQp:
         kept = 0
         for k, tasks in enumerate(self.levels):
             if k > 0:
-                y, flag = self._solve(tasks, kept)
-                if flag >= 1 and np.all(np.isfinite(y)):
+                y, flag = self._solve_in_null_space(tasks, kept, x)
+                if y is not None:
                     x = y
-                elif self.relaxation[1] == 0:
+                elif flag is not None and self.relaxation[1] == 0:
                     self.relaxation[1] = k + 1
-                    continue
-                else:
-                    continue
-            if k + 1 < len(self.levels):  # keep this level's optimum
+            if k + 1 < len(self.levels):  # keep this level's optimum: its rows
                 for t in tasks:
-                    if not self.active[t]:
-                        continue
-                    a, z = self.starts[t], self.starts[t + 1]
-                    r0 = n + self.num_hard + kept
-                    A[self.num_hard + kept:self.num_hard + kept + z - a] = self.A_tasks[a:z]
-                    value = self.A_tasks[a:z] @ x
-                    up[r0:r0 + z - a] = value
-                    lo[r0:r0 + z - a] = value
-                    sense[r0:r0 + z - a] = _EQUALITY
-                    kept += z - a
+                    if self.active[t]:
+                        a, z = self.starts[t], self.starts[t + 1]
+                        A[self.num_hard + kept:self.num_hard + kept + z - a] = self.A_tasks[a:z]
+                        kept += z - a
         self.qddot[:] = x
         np.matmul(A[:n], x, out=self.tau)
         self.tau += self.b
