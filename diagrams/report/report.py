@@ -12,6 +12,7 @@ import numpy as np
 
 from diagrams.loading.scenario_io import scenario_ids
 from diagrams.report.plots import figure_caption
+from diagrams.report.report_hqp import TIPPING, tipping_lines
 from diagrams.report.report_learning import REPEATED, repeated_path_section
 from diagrams.running.batch import ScenarioJob, run_scenarios
 from diagrams.running.metrics import SETTLE_TIME, W2_WINDOW
@@ -286,6 +287,8 @@ SWAP_MATRIX = (
     ("EGPM + fuzzy planner + RANNC", ("planar_egpm_fuzzy_nn", "mm_egpm_fuzzy_nn_learning")),
     ("DLS-GPM baseline (exact model; on the mobile robot with our K_N and α)",
      ("planar_dls_gpm", "mm_dls_gpm_tuned")),
+    ("hierarchical QP (DAQP; exact model; on the mobile robot N_i ≥ 20 N hard)",
+     ("planar_hqp", "mm_hqp")),
 )
 
 
@@ -304,6 +307,8 @@ def _matrix_cell(name, meta):
              f"chatter {_num(s.get('torque_chatter'), '.2g')} N m"]
     if "min_support_force" in s:
         parts.append(f"min N {_num(s.get('min_support_force'), '.1f')} N")
+    if meta.get("wall_time") and s.get("control_steps"):
+        parts.append(f"{1e6 * meta['wall_time'] / s['control_steps']:.0f} µs/step (whole run)")
     if not meta["completed"]:
         event = meta["events"][0]["message"] if meta["events"] else "stopped"
         parts.append(f"**stopped**: {event}")
@@ -321,8 +326,9 @@ def swap_matrix_lines(metas):
     """
     lines = ["## Every method on every robot", "",
              "Per-step metrics (every control step) of each method on each robot; "
-             "RMS late: position error over the last half of the run. The DLS-GPM "
-             "baseline and Theorem 1 use the exact model: a comparison of tracking with "
+             "RMS late: position error over the last half of the run; µs/step: the whole "
+             "simulation's wall time per control step. The DLS-GPM baseline, Theorem 1 "
+             "and the hierarchical QP use the exact model: a comparison of tracking with "
              "them is not fair to the adaptive methods.", "",
              "| method | " + " | ".join(ROBOTS) + " |", "|---|" + "---|" * len(ROBOTS)]
     for method, cells in SWAP_MATRIX:
@@ -352,7 +358,8 @@ def reproduce(out_dir="out", plots=True, workers=None):
     out_dir = Path(out_dir)
     mobile_names = [n for n in MOBILE_SCENARIOS if n in scenario_ids()]
     repeated_names = list(REPEATED.values())
-    matrix_names = [n for n in matrix_scenarios()
+    matrix_names = [n for n in matrix_scenarios() + [
+        n for n in TIPPING.values() if n in scenario_ids()]
                     if n not in PLANAR_SCENARIOS + mobile_names + repeated_names]
     # Warm-up: load the compiled kernels so that real-time factors are steady-state.
     warm_up = [ScenarioJob(name, out_dir / "warm_up", 0.01, plots=False)
@@ -402,6 +409,7 @@ def reproduce(out_dir="out", plots=True, workers=None):
         figures[each.scenario_id] = each.figures
         summaries += _summary(each)
     lines += swap_matrix_lines(metas)
+    lines += tipping_lines(metas)
     lines += figure_lines(figures, out_dir)
     lines += ["## Run summaries", "", "```", *summaries, "```", ""]
     report = out_dir / "report.md"
