@@ -39,6 +39,7 @@ import math
 
 import numpy as np
 import daqp
+from numba import njit
 
 # DAQP's infinity.
 INF = 1e30
@@ -89,6 +90,59 @@ def acceleration_bounds(q, qdot, q_lower, q_upper, v_max, h, horizon, speed, pos
     np.clip(speed, -INF, INF, out=speed)
 
 
+@njit(cache=True)
+def level_cost_into(A_tasks, r_tasks, starts, weights, active, tasks, eps, H, f):
+    """H = Σ_t w_t A_tᵀ A_t + ε I and f = −Σ_t w_t A_tᵀ r_t over the active tasks t."""
+    n = H.shape[0]
+    H[:, :] = 0.0
+    f[:] = 0.0
+    for i in range(n):
+        H[i, i] = eps
+    for t in tasks:
+        if not active[t]:
+            continue
+        w = weights[t]
+        for r in range(starts[t], starts[t + 1]):
+            for i in range(n):
+                a = w * A_tasks[r, i]
+                f[i] -= a * r_tasks[r]
+                for j in range(n):
+                    H[i, j] += a * A_tasks[r, j]
+
+
+@njit(cache=True)
+def null_space_level(A, num_hard, kept, H, f, x0, upper, lower, slack):
+    """A lower level in y, q̈ = x0 + Z y (HierarchicalQp._solve_in_null_space):
+    (Z (n, d), Zᵀ H Z, Zᵀ (H x0 + f), C Z with C = [I; hard rows], and the
+    bounds minus C x0, widened to hold 0 inside by slack; ±INF kept)."""
+    n = H.shape[0]
+    d = n
+    Vt = np.eye(n)
+    if kept > 0:
+        _, sigma, Vt = np.linalg.svd(A[num_hard:num_hard + kept].copy())
+        tol = 1e-9 * max(sigma[0], 1.0)
+        rank = 0
+        for k in range(sigma.shape[0]):
+            if sigma[k] > tol:
+                rank += 1
+        d = n - rank
+    Z = np.ascontiguousarray(Vt[n - d:].T)
+    m = n + num_hard
+    C = np.empty((m, n))
+    C[:n] = np.eye(n)
+    C[n:] = A[:num_hard]
+    CZ = C @ Z
+    value = C @ x0
+    up = np.empty(m)
+    lo = np.empty(m)
+    for i in range(m):
+        up[i] = INF if upper[i] >= INF else max(upper[i] - value[i], slack)
+        lo[i] = -INF if lower[i] <= -INF else min(lower[i] - value[i], -slack)
+    Hz = Z.T @ H @ Z
+    fz = Z.T @ (H @ x0 + f)
+    return Z, Hz, fz, CZ, up, lo
+
+
 class HierarchicalQp:
     """The levels above for a robot of n reduced speeds, m task rows and n_s
     objectives, with its buffers made once; `solve` fills them in place at
@@ -124,6 +178,8 @@ class HierarchicalQp:
         self.starts = np.concatenate([[0], np.cumsum(self.task_rows)]).astype(int)
         levels = [[t] for t in range(len(self.task_rows))] if priorities == "strict" else [
             list(range(len(self.task_rows)))]
+        levels = [np.array(level, dtype=np.int64) for level in levels]
+        self._weights = np.array(self.task_weights)
         self.levels = levels
         # Constraint rows after the n simple (speed) bounds: torque (n), support (nc),
         # position (n), then the kept optima of the levels above.
@@ -142,7 +198,6 @@ class HierarchicalQp:
         self.relaxation = np.zeros(2)  # [groups relaxed, first level skipped]
         self.iterations = 0
         self._H = np.zeros((n, n))
-        self._C = np.zeros((n + self.num_hard, n))
         self._f = np.zeros(n)
 
     # ---- the step -----------------------------------------------------------------
@@ -179,18 +234,9 @@ class HierarchicalQp:
             sense[2 * n:2 * n + nc] = _SOFT
 
     def _level_cost(self, tasks):
-        H, f = self._H, self._f
-        H[:] = 0.0
-        H.flat[::self.n + 1] = self.eps
-        f[:] = 0.0
-        for t in tasks:
-            if not self.active[t]:
-                continue
-            a, z = self.starts[t], self.starts[t + 1]
-            At, w = self.A_tasks[a:z], self.task_weights[t]
-            H += w * (At.T @ At)
-            f -= w * (At.T @ self.r_tasks[a:z])
-        return H, f
+        level_cost_into(self.A_tasks, self.r_tasks, self.starts, self._weights, self.active,
+                        tasks, self.eps, self._H, self._f)
+        return self._H, self._f
 
     def _solve(self, tasks, kept):
         """One level's QP with the kept optima's `kept` rows as equalities."""
@@ -210,25 +256,12 @@ class HierarchicalQp:
         may sit on them within the solver's tolerance; a start on a
         degenerate vertex can make DAQP report infeasibility). Returns (q̈, flag): (None, None) when
         the kept rows leave no freedom, (None, flag) when the solver fails."""
-        n, h = self.n, self.num_hard
-        kept_rows = self.A[h:h + kept]
-        _, sigma, Vt = np.linalg.svd(kept_rows)
-        rank = int(np.sum(sigma > 1e-9 * max(sigma[0], 1.0))) if kept else 0
-        if rank >= n:
-            return None, None
-        Z = Vt[rank:].T  # (n, d)
         H, f = self._level_cost(tasks)
-        C = self._C
-        C[:n] = np.eye(n)
-        C[n:n + h] = self.A[:h]
-        CZ = C @ Z
-        value = C @ x0
-        upper = np.maximum(self.upper[:n + h] - value, _SLACK)
-        lower = np.minimum(self.lower[:n + h] - value, -_SLACK)
-        upper[self.upper[:n + h] >= INF] = INF
-        lower[self.lower[:n + h] <= -INF] = -INF
-        y, _, flag, info = daqp.solve(Z.T @ H @ Z, Z.T @ (H @ x0 + f), CZ, upper, lower,
-                                      **self.settings)
+        Z, Hz, fz, CZ, upper, lower = null_space_level(self.A, self.num_hard, kept, H, f, x0,
+                                                       self.upper, self.lower, _SLACK)
+        if Z.shape[1] == 0:
+            return None, None
+        y, _, flag, info = daqp.solve(Hz, fz, CZ, upper, lower, **self.settings)
         self.iterations += int(info["iterations"])
         if flag < 1 or not np.all(np.isfinite(y)):
             return None, flag
