@@ -301,6 +301,7 @@ def test_mm_hqp_keeps_the_wheels_down_where_dls_gpm_lifts_one(tmp_path):
     assert hqp.meta["completed"], hqp.meta["events"]
     s = hqp.meta["metrics"]
     assert s["min_support_force"] > 19.0 and s["qp_relaxed_steps"] == 0
+    assert s["min_predicted_support_force"] >= 20.0 - 1e-5  # every control step
     assert np.all(hqp.arrays["predicted_support_forces"] >= 20.0 - 1e-5)
 
 
@@ -364,3 +365,39 @@ def test_weighted_level_agrees_with_pinocchio_and_clarabel(effort):
         saturated += bool(np.any(np.abs(tau) > bound - 1e-6))
     if effort > 0:
         assert saturated >= 1
+
+
+def test_the_tipping_section_says_who_lifts_a_wheel_from_the_numbers():
+    from diagrams.report.report_hqp import tipping_lines
+    lifted = {"completed": False, "metrics": {}, "events": [
+        {"type": "lift_off", "time": 0.197, "message": "castor wheel lifts off"}]}
+    held = {"completed": True, "events": [], "metrics": {
+        "min_support_force": 19.8, "min_predicted_support_force": 20.0,
+        "rms_position_error": 0.0487, "rms_position_error_late": 0.0269, "peak_torque": 30.0,
+        "qp_relaxed_steps": 0}}
+    lines = tipping_lines({"mm_hqp_tipping": held, "mm_dls_gpm_tipping": lifted})
+    text = "\n".join(lines)
+    assert "lifts off at t = 0.197 s" in text and "48.7 mm over the run" in text
+    assert "keeps the wheels down where DLS-GPM" in text
+    held_not = dict(held, completed=False, events=[
+        {"type": "lift_off", "time": 1.0, "message": "castor wheel lifts off"}])
+    text = "\n".join(tipping_lines({"mm_hqp_tipping": held_not, "mm_dls_gpm_tipping": lifted}))
+    assert "does **not** hold the wheels down" in text and "keeps the wheels down" not in text
+    assert tipping_lines({"mm_dls_gpm_tipping": lifted}) == []
+
+
+def test_the_sweep_says_where_the_qp_keeps_the_wheels_and_its_tracking_cost():
+    from types import SimpleNamespace
+    from diagrams.sweeps.sweep_report import wheel_sentences
+    runs, rows = [], []
+    for mass in (0.0, 1.0):
+        for base, ok, late in (("mm_egpm_fuzzy_nn_repeated", mass == 0.0, 0.001),
+                               ("mm_hqp_repeated", True, 0.004)):
+            runs.append(SimpleNamespace(values={"base": base, "mass": mass}))
+            rows.append({"completed": ok, "event": "" if ok else "lift_off",
+                         "rms_position_error_late": late,
+                         "min_support_force": 30.0 if ok else -1.0})
+    lines = wheel_sentences(runs, rows, "base", ["mass"])
+    assert ("Where another method lifts a wheel or stops (1 settings), **mm_hqp_repeated** "
+            "keeps the wheels on the ground in 1.") in lines
+    assert any("median ratio of rms_position_error_late 4 " in line for line in lines)

@@ -240,5 +240,7 @@ def AddHierarchicalQpController(builder, config, model, measured, trajectory, ob
                     controller.GetInputPort("objective_gradients"))
     checks = []
     if controller.HasOutputPort("qp_relaxation"):
-        checks.append(RelaxationCheck(controller.GetOutputPort("qp_relaxation")))
+        checks.append(RelaxationCheck(controller.GetOutputPort("qp_relaxation"), (
+            controller.GetOutputPort("predicted_support_forces")
+            if controller.HasOutputPort("predicted_support_forces") else None)))
     return TaskSpaceChain(controller, present_outputs(roles["controller"], controller), checks)

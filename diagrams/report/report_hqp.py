@@ -53,8 +53,9 @@ def tipping_lines(metas):
     lines.append(
         f"- **hierarchical QP** (`{TIPPING['hierarchical QP (N_i ≥ N_min hard)']}`): "
         + (f"completes without lift-off; least support force at the control steps "
-           f"{s.get('min_support_force', math.nan):.1f} N (logged with the previous step's "
-           f"torque; the constraint holds on the step's own), "
+           f"{s.get('min_support_force', math.nan):.1f} N (the plant's, with the torque held "
+           f"from the step before) and {s.get('min_predicted_support_force', math.nan):.2f} N "
+           f"(the model's, with the step's own torque, which the constraint bounds), "
            if held else "does **not** hold the wheels down: "
            f"{(_lift_off(qp) or (math.nan, 'stopped'))[1]}; ")
         + f"tracking RMS {_mm(s.get('rms_position_error'))} over the run, "

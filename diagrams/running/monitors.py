@@ -350,14 +350,20 @@ class RelaxationCheck:
 
     Args:
         port: the controller's qp_relaxation output (logged every step as "qp_relaxation").
+        predicted: its predicted_support_forces output (N0 + B_N q̈*, the
+            support forces of the step's own torque on its model), or None;
+            `metrics()` then also gives their least value over the steps.
     """
 
     GROUPS = ("none", "position", "position, speed", "position, speed, support",
               "all (q̈ = 0)")
 
-    def __init__(self, port):
-        self.step_keys = ("qp_relaxation",)
-        self.step_ports = {"qp_relaxation": port}
+    def __init__(self, port, predicted=None):
+        self.step_keys = ("qp_relaxation",) + (() if predicted is None else
+                                               ("predicted_support_forces",))
+        self.step_ports = {"qp_relaxation": port, **(
+            {} if predicted is None else {"predicted_support_forces": predicted})}
+        self._least = (float("inf"), float("nan"))
         self.period = 0.0
         self.warnings = []
         self._last = (0.0, 0.0)
@@ -369,6 +375,11 @@ class RelaxationCheck:
     def first_event(self, t, steps):
         """Records the warnings among the samples; never an event."""
         r = steps["qp_relaxation"]
+        if "predicted_support_forces" in steps and len(t):
+            low = steps["predicted_support_forces"].min(axis=1)
+            j = int(np.argmin(low))
+            if low[j] < self._least[0]:
+                self._least = (float(low[j]), float(t[j]))
         relaxed = np.flatnonzero(np.any(r != 0.0, axis=1))
         if relaxed.size and self._steps == 0:
             self._first = float(t[relaxed[0]])
@@ -386,4 +397,8 @@ class RelaxationCheck:
         return None
 
     def metrics(self):
-        return {"qp_relaxed_steps": self._steps, "qp_first_relaxed_time": self._first}
+        out = {"qp_relaxed_steps": self._steps, "qp_first_relaxed_time": self._first}
+        if "predicted_support_forces" in self.step_keys:
+            out["min_predicted_support_force"], out["min_predicted_support_force_time"] = \
+                self._least
+        return out
