@@ -65,6 +65,7 @@ nav:
       - EGPM and the fuzzy self-motion planner: methods/egpm_fuzzy.md
       - RANNC: methods/rannc.md
       - DLS-GPM: methods/dls_gpm.md
+      - Hierarchical QP: methods/hierarchical_qp.md
       - Every method on every robot: methods/comparison.md
   - Scenarios:
       - scenarios.md

@@ -276,13 +276,14 @@ def test_config_refuses_bad_fields_in_one_line():
 
 
 def test_planar_hqp_tracks_the_circle_within_its_torque_limits(tmp_path):
-    """The torques saturate at the start (peak = the 50 N m limit, never
-    above) and the tip error still falls to below 1 mm within 1.5 s."""
+    """The tip error falls below 1 mm within 1.5 s with the torques within
+    the 50 N m limit and smooth (the lower levels' damping: without it they
+    chatter at the limits, tens of N m from step to step)."""
     from diagrams.running.run import run_scenario
     result = run_scenario("planar_hqp", out_dir=tmp_path, duration=1.5, plots=False, quiet=True)
     s = result.meta["metrics"]
     assert result.meta["completed"] and s["qp_relaxed_steps"] == 0
-    assert 49.9 < s["peak_torque"] <= 50.0 + 1e-5
+    assert s["peak_torque"] <= 50.0 + 1e-5 and s["torque_chatter"] < 0.2
     e = np.linalg.norm(result.arrays["task_error"], axis=1)
     assert e[-1] < 1e-3 < e[0]
 

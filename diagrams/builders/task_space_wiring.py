@@ -233,7 +233,8 @@ def AddHierarchicalQpController(builder, config, model, measured, trajectory, ob
             effort_limits=list(g.effort_limits) or effort, speed_limits=speed, q_lower=lower,
             q_upper=upper, position_horizon=g.position_horizon, support_map=support_map,
             N_min=g.min_support_force, priorities=g.priorities, weights=weights,
-            regularization=g.regularization, control_period=h)))
+            regularization=g.regularization, control_period=h,
+            lower_regularization=g.lower_regularization)))
     builder.Connect(measured, controller.GetInputPort("plant_state"))
     builder.Connect(trajectory.GetOutputPort("references"), controller.GetInputPort("references"))
     builder.Connect(objectives.GetOutputPort("objective_gradients"),

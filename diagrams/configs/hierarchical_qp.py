@@ -34,8 +34,13 @@ class HierarchicalQp:
     end_effector_weight: float = 1.0
     objective_weights: list[float] = dc.field(default_factory=list)  # [] = 1 each
     damping_weight: float = 0.01
-    # ε of ε‖q̈‖² at every level (a tie-break; ≥ 0).
+    # ε of ε‖q̈‖² on the first level (a tie-break; ≥ 0).
     regularization: float = 1.0e-8
+    # ε of the levels below it (ours: damped least squares on the null-space
+    # projected tasks; with ε = 1e-8 the planar arm's torques chatter at their
+    # limits near the algorithmic singularities of the objective rows, 19 N m
+    # RMS step-to-step against 0.03 with 0.1; docs/methods/hierarchical_qp.md).
+    lower_regularization: float = 0.1
     # |τ_i| limits (N m, one per reduced speed). [] on the mobile robot: its
     # MobileManipulatorParameters.effort_limits; required on the planar arm.
     effort_limits: list[float] = dc.field(default_factory=list)
@@ -64,6 +69,7 @@ class HierarchicalQp:
         require_positive(f"{field}.end_effector_weight", self.end_effector_weight)
         require_nonnegative(f"{field}.damping_weight", self.damping_weight)
         require_nonnegative(f"{field}.regularization", self.regularization)
+        require_nonnegative(f"{field}.lower_regularization", self.lower_regularization)
         if self.effort_limits or needs_effort:
             if not self.effort_limits:
                 raise ScenarioError(f"field '{field}.effort_limits' must list {num_reduced} "

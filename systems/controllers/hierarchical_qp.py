@@ -158,7 +158,8 @@ class HierarchicalQp:
     """
 
     def __init__(self, n, m, n_s, num_support=0, priorities="strict", weights=None,
-                 regularization=1e-8, damping=True, solver_settings=None):
+                 regularization=1e-8, damping=True, solver_settings=None,
+                 lower_regularization=None):
         self.n, self.m, self.n_s, self.nc = n, m, n_s, num_support
         self.priorities = priorities
         w = weights if weights is not None else (1.0, [1.0] * n_s, 1.0)
@@ -166,6 +167,11 @@ class HierarchicalQp:
         self.task_weights = [float(w[0])] + [float(v) for v in w[1]] + (
             [float(w[2])] if damping else [])
         self.eps = float(regularization)
+        # ε of the levels below the first (damped least squares on the null-space
+        # projected tasks: near an algorithmic singularity, where a lower task's
+        # rows nearly lie in the span of those above, it bounds q̈); default ε.
+        self.eps_lower = self.eps if lower_regularization is None else float(
+            lower_regularization)
         # Proximal iterations (DAQP's eps_prox > 0): a level's Hessian may be
         # nearly singular (a one-row task plus ε I); without them DAQP can report
         # such a level infeasible.
@@ -233,9 +239,9 @@ class HierarchicalQp:
         if "support" in soft and nc:
             sense[2 * n:2 * n + nc] = _SOFT
 
-    def _level_cost(self, tasks):
+    def _level_cost(self, tasks, eps=None):
         level_cost_into(self.A_tasks, self.r_tasks, self.starts, self._weights, self.active,
-                        tasks, self.eps, self._H, self._f)
+                        tasks, self.eps if eps is None else eps, self._H, self._f)
         return self._H, self._f
 
     def _solve(self, tasks, kept):
@@ -256,7 +262,7 @@ class HierarchicalQp:
         may sit on them within the solver's tolerance; a start on a
         degenerate vertex can make DAQP report infeasibility). Returns (q̈, flag): (None, None) when
         the kept rows leave no freedom, (None, flag) when the solver fails."""
-        H, f = self._level_cost(tasks)
+        H, f = self._level_cost(tasks, self.eps_lower)
         Z, Hz, fz, CZ, upper, lower = null_space_level(self.A, self.num_hard, kept, H, f, x0,
                                                        self.upper, self.lower, _SLACK)
         if Z.shape[1] == 0:

@@ -46,7 +46,7 @@ class HierarchicalQpController(LeafSystem):
         speed_limits: v_max (n, rad/s or m/s); q_lower, q_upper (n; ±INF: none).
         position_horizon: T (s) of the position bound.
         support_map: None, or the affine support-force map; N_min (N) its bound.
-        priorities, weights, regularization: HierarchicalQp's.
+        priorities, weights, regularization, lower_regularization: HierarchicalQp's.
         control_period: h (s).
 
     .. pydrake_system::
@@ -75,7 +75,8 @@ class HierarchicalQpController(LeafSystem):
     def __init__(self, model, num_objectives, *, K_P, K_D, objective_gains, objective_rate,
                  damping_gain, effort_limits, speed_limits, q_lower, q_upper,
                  position_horizon, support_map=None, N_min=0.0, priorities="strict",
-                 weights=None, regularization=1e-8, control_period=0.001):
+                 weights=None, regularization=1e-8, control_period=0.001,
+                 lower_regularization=None):
         super().__init__()
         missing = [name for name in MODEL_INTERFACE if not hasattr(model, name)]
         if missing:
@@ -95,7 +96,8 @@ class HierarchicalQpController(LeafSystem):
         nc = 0 if support_map is None else int(support_map.num_support)
         self._nc = nc
         self._qp = HierarchicalQp(n, m, n_s, nc, priorities, weights, regularization,
-                                  damping=self._K_q > 0.0)
+                                  damping=self._K_q > 0.0,
+                                  lower_regularization=lower_regularization)
         self._positions = np.asarray(model.reduced_speed_indices, dtype=int)
         self._num_positions = int(model.num_positions)
         nx = self._num_positions + int(model.num_velocities)
