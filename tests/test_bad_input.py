@@ -444,11 +444,11 @@ def test_objective_parameters_are_checked_before_building(objectives, message, m
     # Untagged: the first class of the choice (Drake's rule), named as such.
     ("mm_dls_gpm", "controller: !DlsGpm", "controller:",
      "field 'controller.alpha' is unknown; Rannc (the choice without a tag, of !Rannc, "
-     "!DlsGpm, !MultiPriority) has"),
+     "!DlsGpm, !MultiPriority, !HierarchicalQp) has"),
     # The old string form, a tag where there is no choice, a tag on a list.
     ("mm_dls_gpm", "controller: !DlsGpm", "controller: dls_gpm\ndls:",
-     "field 'controller' must be one of !Rannc, !DlsGpm, !MultiPriority (a tagged mapping, "
-     "e.g. !Rannc {}), got 'dls_gpm'"),
+     "field 'controller' must be one of !Rannc, !DlsGpm, !MultiPriority, !HierarchicalQp "
+     "(a tagged mapping, e.g. !Rannc {}), got 'dls_gpm'"),
     ("planar_adaptive", "resolver: recursive", "resolver: recursive\nsimulator_config: !Fast {}",
      "field 'simulator_config' takes no tag, got !Fast"),
     ("mm_dls_gpm", "controller: !DlsGpm", "controller: !DlsGpm [1, 2]\nx:",
