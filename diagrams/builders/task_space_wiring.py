@@ -234,7 +234,7 @@ def AddHierarchicalQpController(builder, config, model, measured, trajectory, ob
             q_upper=upper, position_horizon=g.position_horizon, support_map=support_map,
             N_min=g.min_support_force, priorities=g.priorities, weights=weights,
             regularization=g.regularization, control_period=h,
-            lower_regularization=g.lower_regularization)))
+            lower_regularization=g.lower_regularization, K_I=list(g.K_I) or 0.0)))
     builder.Connect(measured, controller.GetInputPort("plant_state"))
     builder.Connect(trajectory.GetOutputPort("references"), controller.GetInputPort("references"))
     builder.Connect(objectives.GetOutputPort("objective_gradients"),

@@ -23,6 +23,10 @@ class HierarchicalQp:
     # End-effector gains: diagonals of K_P (1/s²) and K_D (1/s), one entry per row.
     K_P: list[float] = dc.field(default_factory=lambda: [25.0] * 3)
     K_D: list[float] = dc.field(default_factory=lambda: [10.0] * 3)
+    # Diagonal of our integral gain K_I (1/s³) on ∫(x − x_d) dt, one entry per
+    # row, with conditional integration (not while a torque is at its limit);
+    # [] (the default): none.
+    K_I: list[float] = dc.field(default_factory=list)
     # α_i ≥ 0 per objective: the objective row asks ĝ q̇ → α_i ‖∂w_i/∂q‖
     # (rad/s per unit of gradient; [] = all 0: the rows only damp q̇ along ĝ).
     objective_gains: list[float] = dc.field(default_factory=list)
@@ -60,6 +64,9 @@ class HierarchicalQp:
         for name in ("K_P", "K_D"):
             require_length(f"{field}.{name}", getattr(self, name), task_dim)
             require_positive(f"{field}.{name}", getattr(self, name))
+        if self.K_I:
+            require_length(f"{field}.K_I", self.K_I, task_dim)
+            require_nonnegative(f"{field}.K_I", self.K_I)
         for name in ("objective_gains", "objective_weights"):
             if getattr(self, name):
                 require_length(f"{field}.{name}", getattr(self, name), num_objectives)

@@ -48,7 +48,6 @@ def tipping_lines(metas):
                          f"{s.get('min_support_force', math.nan):.1f} N, tracking RMS "
                          f"{_mm(s.get('rms_position_error'))}.")
     s = qp["metrics"]
-    n_min = qp.get("info", {}).get("min_support_force")
     held = qp["completed"] and _lift_off(qp) is None
     lines.append(
         f"- **hierarchical QP** (`{TIPPING['hierarchical QP (N_i ≥ N_min hard)']}`): "

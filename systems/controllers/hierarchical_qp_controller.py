@@ -39,6 +39,8 @@ class HierarchicalQpController(LeafSystem):
         model: the robot's model (MODEL_INTERFACE; the controller sets its state).
         num_objectives: n_s, objective levels (rows of objective_gradients).
         K_P, K_D: end-effector gains (1/s², 1/s), scalar or m entries, > 0.
+        K_I: integral gain (1/s³, ours; 0: none) on ∫(x − x_d) dt, which advances
+            only at steps with no torque at its limit and nothing relaxed.
         objective_gains: α_i (per objective, ≥ 0), the ascent speed per unit gradient.
         objective_rate: K_s (1/s) of the objective rows.
         damping_gain: K_q (1/s) of the damping level (0: no damping level).
@@ -63,20 +65,21 @@ class HierarchicalQpController(LeafSystem):
         - qp_relaxation
         - task_error
         - predicted_support_forces
+        - task_error_integral
 
     ``plant_state`` [q; v] (nx); ``references`` [x_d; ẋ_d; ẍ_d] (3m);
     ``objective_gradients`` ∂w_i/∂q stacked (n_s·n). ``actuation`` τ (n, N m);
     ``step_values`` the parts below stacked: ``qddot`` q̈* (n);
     ``qp_relaxation`` [constraint groups relaxed, first level skipped] (2);
     ``task_error`` x − x_d (m); ``predicted_support_forces`` N0 + B_N q̈* (n_c, N;
-    only with a support map).
+    only with a support map); ``task_error_integral`` ∫(x − x_d) dt (m, m s).
     """
 
     def __init__(self, model, num_objectives, *, K_P, K_D, objective_gains, objective_rate,
                  damping_gain, effort_limits, speed_limits, q_lower, q_upper,
                  position_horizon, support_map=None, N_min=0.0, priorities="strict",
                  weights=None, regularization=1e-8, control_period=0.001,
-                 lower_regularization=None):
+                 lower_regularization=None, K_I=0.0):
         super().__init__()
         missing = [name for name in MODEL_INTERFACE if not hasattr(model, name)]
         if missing:
@@ -85,6 +88,8 @@ class HierarchicalQpController(LeafSystem):
         m, n, n_s = int(model.task_dim), int(model.num_reduced), int(num_objectives)
         self._model, self._m, self._n, self._n_s = model, m, n, n_s
         self._K_P, self._K_D = _vector("K_P", K_P, m), _vector("K_D", K_D, m)
+        self._K_I = _vector("K_I", K_I, m)
+        self._integrates = bool(np.any(self._K_I > 0.0))
         self._alpha = _vector("objective_gains", objective_gains, n_s)
         self._K_s, self._K_q = float(objective_rate), float(damping_gain)
         self._tau_max = _vector("effort_limits", effort_limits, n)
@@ -112,8 +117,10 @@ class HierarchicalQpController(LeafSystem):
         if nc:
             parts.append(("predicted_support_forces", n + 2 + m, n + 2 + m + nc))
         DeclareVectorOutputParts(self, values, parts)
+        self._integral = self.DeclareDiscreteState(m)
+        self.DeclareStateOutputPort("task_error_integral", self._integral)
         self._N0, self._B_N = np.zeros(nc), np.zeros((nc, n))
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(self._h, 0.0, self._update)
 
     @property
@@ -121,10 +128,21 @@ class HierarchicalQpController(LeafSystem):
         """The HierarchicalQp (its buffers hold the last step's problem)."""
         return self._qp
 
+    def _initialize(self, context, discrete_state):
+        self._step(context, discrete_state)  # the outputs at t = 0; ∫e stays 0
+
     def _update(self, context, discrete_state):
+        self._step(context, discrete_state)
+        if self._integrates:  # conditional integration: not while a torque is at its limit
+            tau = discrete_state.get_value(self._tau)
+            if np.all(np.abs(tau) < self._tau_max - 1e-6) and not np.any(self._qp.relaxation):
+                discrete_state.get_mutable_value(self._integral)[:] += self._h * self._error
+
+    def _step(self, context, discrete_state):
         state = self._state_port.Eval(context)
         tau = self.calc_step(state, self._references_port.Eval(context),
-                             self._gradients_port.Eval(context))
+                             self._gradients_port.Eval(context),
+                             context.get_discrete_state(self._integral).get_value())
         discrete_state.get_mutable_value(self._tau)[:] = tau
         values = discrete_state.get_mutable_value(self._values)
         n, m, qp = self._n, self._m, self._qp
@@ -134,8 +152,9 @@ class HierarchicalQpController(LeafSystem):
         if self._nc:
             values[n + 2 + m:] = self._N0 + self._B_N @ qp.qddot
 
-    def calc_step(self, state, references, gradients):
-        """τ (n, the QP's buffer) at a plant state, references and gradients."""
+    def calc_step(self, state, references, gradients, integral=None):
+        """τ (n, the QP's buffer) at a plant state, references, gradients and
+        ∫(x − x_d) dt (m; None: 0)."""
         model, qp, n, m = self._model, self._qp, self._n, self._m
         model.set_plant_state(state)
         x, J, Jdot_qdot = model.calc_task_kinematics()
@@ -145,6 +164,8 @@ class HierarchicalQpController(LeafSystem):
         self._error = x - references[:m]
         end_effector_task(x, J, Jdot_qdot, qdot, references, self._K_P, self._K_D,
                           qp.r_tasks[:m])
+        if integral is not None and self._integrates:
+            qp.r_tasks[:m] -= self._K_I * integral
         qp.A_tasks[:m] = J
         for i in range(self._n_s):
             qp.r_tasks[m + i], qp.active[1 + i] = objective_task(
