@@ -266,6 +266,7 @@ def test_config_refuses_bad_fields_in_one_line():
                            ({"K_D": [10.0, -1.0, 10.0]}, "controller.K_D"),
                            ({"objective_gains": [0.1]}, "controller.objective_gains"),
                            ({"priorities": "lexical"}, "controller.priorities"),
+                           ({"K_I": [1.0, 1.0]}, "controller.K_I"),
                            ({"position_horizon": 0.0}, "controller.position_horizon")):
         with pytest.raises(ScenarioError) as info:
             HierarchicalQpConfig(**changes).validate("controller", 2)
