@@ -403,3 +403,30 @@ def test_the_sweep_says_where_the_qp_keeps_the_wheels_and_its_tracking_cost():
     assert ("Where another method lifts a wheel or stops (1 settings), **mm_hqp_repeated** "
             "keeps the wheels on the ground in 1.") in lines
     assert any("median ratio of rms_position_error_late 4 " in line for line in lines)
+
+
+def test_planar_hqp_runs_on_a_three_link_arm(tmp_path):
+    """The same config on an arm of another length (3 links, one objective):
+    the controller reads only the model's sizes."""
+    from diagrams.loading.scenario_io import scenario_path
+    from diagrams.running.run import run_scenario
+    text = scenario_path("planar_hqp").read_text()
+    for old, new in (
+            ("q0: [0.8727, 1.7, -1.6, 0.85]",
+             "q0: [0.8727, 1.7, -1.6]\nv0: [0.0, 0.0, 0.0]\narm: {num_links: 3, lengths: "
+             "[0.6, 0.5, 0.45], masses: [1.4, 1.3, 1.2], inertias: [0.5, 0.45, 0.4], "
+             "friction: [1.7, 1.6, 1.5]}"),
+            ("joint_lower: [-2.5, -2.5, -2.5, -2.5]", "joint_lower: [-2.5, -2.5, -2.5]"),
+            ("joint_upper: [2.5, 2.5, 2.5, 2.5]", "joint_upper: [2.5, 2.5, 2.5]"),
+            ("speed_limits: [2.0, 2.0, 2.0, 2.0]", "speed_limits: [2.0, 2.0, 2.0]"),
+            ("  - !JointLimitsSpec {}\n", ""),
+            ("objective_gains: [0.1, 0.1]", "objective_gains: [0.1]"),
+            ("effort_limits: [50.0, 50.0, 50.0, 50.0]", "effort_limits: [50.0, 50.0, 50.0]")):
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp_path / "planar_hqp_3.yaml"
+    path.write_text(text)
+    result = run_scenario(str(path), out_dir=tmp_path, duration=1.0, plots=False, quiet=True)
+    assert result.meta["completed"], result.meta["events"]
+    e = np.linalg.norm(result.arrays["task_error"], axis=1)
+    assert e[-1] < 0.1 * e[0] and result.arrays["tau"].shape[1] == 3
