@@ -7,7 +7,7 @@ Panda on the platform), and the real-time factor of each scenario.
 A control step is what the controller's diagram computes once per period:
 RANNC's (EGPM resolver update, which pulls the planner and the objectives,
 plus the RANNC update), DLS-GPM's update, the multi-priority resolver's
-resolution plus the Theorem 1/2 controller's update. Each scenario runs warm
+resolution plus the Theorem 1/2 controller's update, the hierarchical QP's update. Each scenario runs warm
 (a first 0.05 s run loads the compiled kernels), shortened to --duration; a
 scenario that is not shipped (or whose robot package is absent) is left out.
 """
@@ -25,19 +25,21 @@ from diagrams.running.run import SCHEMAS, build
 from diagrams.running.simulate import simulate
 from systems.controllers.adaptive_neural_controller import AdaptiveNeuralController
 from systems.controllers.dls_gpm_controller import DlsGpmController
+from systems.controllers.hierarchical_qp_controller import HierarchicalQpController
 from systems.controllers.multipriority_controller import MultiPriorityController
 from systems.resolvers.egpm_resolver import EgpmResolver
 from systems.resolvers.multipriority_resolver import MultiPriorityResolver
 
-METHODS = ("multipriority_nonlinear", "multipriority_adaptive", "egpm_fuzzy_nn", "dls_gpm")
+METHODS = ("multipriority_nonlinear", "multipriority_adaptive", "egpm_fuzzy_nn", "dls_gpm",
+           "hqp")
 # (robot, n reduced speeds, scenario id of each method).
 ROBOTS = (
     ("planar arm", 4, ("planar_nonlinear", "planar_adaptive", "planar_egpm_fuzzy_nn",
-                       "planar_dls_gpm")),
-    ("planar chain", 6, (None, "planar_adaptive_6link", None, None)),
-    ("planar chain (tree regressor)", 8, (None, "planar_adaptive_8link_tree", None, None)),
+                       "planar_dls_gpm", "planar_hqp")),
+    ("planar chain", 6, (None, "planar_adaptive_6link", None, None, None)),
+    ("planar chain (tree regressor)", 8, (None, "planar_adaptive_8link_tree", None, None, None)),
     ("mobile manipulator", 5, ("mm_multipriority_nonlinear", "mm_multipriority_adaptive",
-                               "mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned")),
+                               "mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned", "mm_hqp")),
     ("UR5", 6, tuple(f"ur5_{m}" for m in METHODS)),
     ("Franka Panda", 7, tuple(f"panda_{m}" for m in METHODS)),
     ("Panda on the platform", 9, tuple(f"mm_panda_{m}" for m in METHODS)),
@@ -73,8 +75,11 @@ def step_times(name, duration):
     """(control-step times in s, the run's meta)."""
     with Timed(EgpmResolver) as egpm, Timed(AdaptiveNeuralController) as rannc, \
             Timed(DlsGpmController) as dls, Timed(MultiPriorityController) as mp, \
-            TimedCalc(MultiPriorityResolver) as resolver:
+            TimedCalc(MultiPriorityResolver) as resolver, \
+            Timed(HierarchicalQpController) as hqp:
         _, meta = run(name, duration)
+    if hqp.samples:
+        return np.asarray(hqp.samples), meta
     if rannc.samples:
         k = min(len(egpm.samples), len(rannc.samples))
         return np.add(egpm.samples[:k], rannc.samples[:k]), meta

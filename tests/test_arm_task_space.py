@@ -19,7 +19,7 @@ try:
 except RobotDataError:
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
 
-METHODS = ("egpm_fuzzy_nn", "dls_gpm", "multipriority_nonlinear", "multipriority_adaptive")
+METHODS = ("egpm_fuzzy_nn", "dls_gpm", "multipriority_nonlinear", "multipriority_adaptive", "hqp")
 
 
 def run(name, duration, **fields):

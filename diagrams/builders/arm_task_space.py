@@ -1,6 +1,6 @@
 """The task-space methods on a fixed-base arm from a URDF (kind
-`arm_task_space`): EGPM + fuzzy planner + RANNC, DLS-GPM, or seed 001's
-multi-priority resolver and Theorem 1 or 2, on the Panda, a UR5 or one's own
+`arm_task_space`): EGPM + fuzzy planner + RANNC, DLS-GPM, seed 001's
+multi-priority resolver and Theorem 1 or 2, or the hierarchical QP, on the Panda, a UR5 or one's own
 arm, with the same systems and wiring as the planar arm
 (diagrams.builders.planar_task_space) and the mobile manipulator.
 
@@ -22,13 +22,16 @@ from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.builders.mobile_multipriority import AddTaskReferences
 from diagrams.builders.roles import (MOBILE_MULTIPRIORITY_ROLES, PLANAR_DLS_GPM_ROLES,
-                                     PLANAR_TASK_SPACE_ROLES, present_outputs)
+                                     PLANAR_HIERARCHICAL_QP_ROLES, PLANAR_TASK_SPACE_ROLES,
+                                     present_outputs)
 from diagrams.builders.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain,
-                                                 AddGivenOrNamed, AddObjectives, CheckGivenSystems,
+                                                 AddGivenOrNamed, AddHierarchicalQpController,
+                                                 AddObjectives, CheckGivenSystems,
                                                  adaptation_step_port)
 from diagrams.builders.uncertainty import AppliedActuation, MeasuredState
 from diagrams.builders.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from diagrams.configs.arm_task_space import ArmTaskSpaceScenario
+from diagrams.configs.hierarchical_qp import HierarchicalQp
 from diagrams.configs.mobile_control import DlsGpm, Rannc
 from diagrams.configs.multipriority import MultiPriority
 from diagrams.loading.scenario_edits import check_scenario
@@ -50,7 +53,8 @@ from systems.resolvers.objective_tasks import ObjectiveTasks
 from systems.trajectories.end_effector_trajectory import EndEffectorTrajectory, end_effector_path
 
 CONTROLLER_ROLES = {Rannc.name: PLANAR_TASK_SPACE_ROLES, DlsGpm.name: PLANAR_DLS_GPM_ROLES,
-                    MultiPriority.name: MOBILE_MULTIPRIORITY_ROLES}
+                    MultiPriority.name: MOBILE_MULTIPRIORITY_ROLES,
+                    HierarchicalQp.name: PLANAR_HIERARCHICAL_QP_ROLES}
 
 
 def role_sizes(scenario):
@@ -166,7 +170,8 @@ def BuildArmTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolve
 
     objectives, objective_names = AddObjectives(builder, objectives, objective_set, plant,
                                                 measured, len(scenario.objectives),
-                                                every_gradient=isinstance(g, Rannc))
+                                                every_gradient=isinstance(
+                                                    g, (Rannc, HierarchicalQp)))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
         model.kinematics, n, n, speeds, task_dim=TASK_DIM))
     builder.Connect(plant.get_state_output_port(), errors.GetInputPort("plant_state"))
@@ -189,6 +194,14 @@ def BuildArmTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolve
         checks = [LoopMarginCheck(UrdfArmModel(plant, arm.end_effector), None, plant, speeds,
                                   [f"q̇_{i + 1}" for i in speeds], g.K, h,
                                   g.loop_margin_check_period)]
+    elif isinstance(g, HierarchicalQp):
+        chain = AddHierarchicalQpController(
+            builder, g, model, measured, trajectory, objectives, len(scenario.objectives), h,
+            roles=roles, limits=(effort.tolist(), plant.GetVelocityUpperLimits().tolist(),
+                                 plant.GetPositionLowerLimits().tolist(),
+                                 plant.GetPositionUpperLimits().tolist()),
+            controller=controller)
+        controller, logged, checks = chain.controller, chain.logged, chain.checks
     else:
         chain = AddDlsGpmController(builder, g, model, measured, trajectory, objectives,
                                     objective_names, h, roles=roles, controller=controller,

@@ -16,6 +16,7 @@ import typing
 import numpy as np
 
 from diagrams.configs.base import Scenario
+from diagrams.configs.hierarchical_qp import HierarchicalQp
 from diagrams.configs.mobile_control import (DlsGpm, Rannc, check_controller_objective,
                                              check_scenario_objectives)
 from diagrams.configs.multipriority import MultiPriority
@@ -51,8 +52,9 @@ class ArmTaskSpaceScenario(Scenario):
     v0: list[float] = dc.field(default_factory=list)
     # p_d(t) = start + [0, A_y sin ω_y t, A_z sin ω_z t] (start [] = x(q0)).
     path: EndEffectorPath = dc.field(default_factory=_arm_path)
-    # The planner shares out this fraction of the URDF's speed limits (!Rannc).
-    controller: typing.Union[Rannc, DlsGpm, MultiPriority] = dc.field(
+    # !Rannc, !DlsGpm, !MultiPriority or !HierarchicalQp (its limits the
+    # URDF's where it gives none).
+    controller: typing.Union[Rannc, DlsGpm, MultiPriority, HierarchicalQp] = dc.field(
         default_factory=lambda: Rannc(Lambda=[2.0] * 7, K_P=[25.0] * 7, K_I=[10.0] * 7,
                                       K=[10.0] * 7))
     # Secondary objectives in priority order (ARM_OBJECTIVES).
@@ -124,8 +126,9 @@ class ArmTaskSpaceScenario(Scenario):
             if min(blocks) < 1 or sum(blocks) != n - TASK_DIM:
                 raise ScenarioError(f"field 'null_directions' must be positive and sum to "
                                     f"n − 3 = {n - TASK_DIM}, got {self.null_directions}")
-        count = len(self.objectives) if isinstance(self.controller, (DlsGpm, MultiPriority)) \
-            or self.null_directions else n - TASK_DIM
+        count = len(self.objectives) if isinstance(
+            self.controller, (DlsGpm, MultiPriority, HierarchicalQp)) or self.null_directions \
+            else n - TASK_DIM
         specs = check_scenario_objectives(self.objectives, count,
                                           "null direction (or set null_directions)",
                                           ARM_OBJECTIVES, f"a fixed arm ({self.robot.urdf})")
@@ -139,7 +142,7 @@ class ArmTaskSpaceScenario(Scenario):
         if isinstance(g, MultiPriority):
             g.validate("controller", len(specs), num_reduced=n)
             g.check_rows("controller", [spec.name for spec in specs])
-        elif isinstance(g, DlsGpm):
+        elif isinstance(g, (DlsGpm, HierarchicalQp)):
             g.validate("controller", len(specs), n, task_dim=TASK_DIM)
         else:
             g.validate("controller", len(specs), n)
