@@ -3,22 +3,44 @@ open-loop scenario (kind `mobile_open_loop`, seed 000; diagrams.builders.mobile
 builds it)."""
 
 import dataclasses as dc
+import typing
 from pathlib import Path
 
 from pydrake.multibody.plant import MultibodyPlant
 
 from diagrams.configs.base import Scenario
+from diagrams.configs.urdf_arm import UrdfArmConfig
 from diagrams.loading.scenario_io import (ScenarioError, require_length, require_nonnegative,
                                           require_positive)
 from systems.controllers.joint_space_controller import DriveAndSwing
 from systems.plants.mobile_manipulator import (ARM_LINK_NAMES, REFERENCE_ROBOT, URDF_PATH,
                                                AddMobileManipulator, RobotDataError)
+from systems.plants.mobile_arm import PANDA_MOUNT_XYZ, mobile_arm_parameters
 from systems.plants.wheel_constraints import DEFAULT_DRIFT_RATE
 
 
 @dc.dataclass
+class ArmMount:
+    """Where an arm's root link sits on the platform: X_PB in the platform frame P."""
+
+    # Position (m) in P; the default is the top face (z = 0.35 m) above the
+    # support triangle (systems.plants.mobile_arm.PANDA_MOUNT_XYZ).
+    xyz: list[float] = dc.field(default_factory=lambda: list(PANDA_MOUNT_XYZ))
+    # Roll, pitch, yaw (rad) in P.
+    rpy: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dc.dataclass
 class MobileRobotConfig:
-    """Which robot: its URDF and the data the URDF does not carry."""
+    """Which robot: its URDF and the data the URDF does not carry; with an
+    `arm` block, the platform of that URDF carrying an arm from a URDF in
+    place of its 3-DOF arm (systems.plants.mobile_arm):
+
+        robot:
+          arm: {urdf: panda}                      # diagrams.configs.urdf_arm.UrdfArmConfig
+          arm_mount: {xyz: [-0.10, 0, 0.35], rpy: [0, 0, 0]}
+          q0: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]
+    """
 
     # URDF of the robot; "" is the reference robot, systems/plants/urdf/mobile_manipulator.urdf.
     urdf: str = ""
@@ -29,6 +51,25 @@ class MobileRobotConfig:
     # Castor contact (x, y) in the platform frame P (m); not in the URDF.
     castor_position: list[float] = dc.field(
         default_factory=lambda: list(REFERENCE_ROBOT.castor_position))
+    # An arm from a URDF on the platform (None, the default: the reference robot's arm).
+    arm: typing.Optional[UrdfArmConfig] = None
+    # The arm's pose on the platform (read only with `arm`).
+    arm_mount: ArmMount = dc.field(default_factory=ArmMount)
+    # The arm's initial joint positions (rad; [] = all 0): ζ(0) = [0, 0, 0, 0, 0, q0].
+    q0: list[float] = dc.field(default_factory=list)
+
+    def num_reduced(self):
+        """n, the reduced speeds q̇ = [φ̇_L, φ̇_R, q̇_arm]: 5, or 2 + the arm's joints."""
+        if self.arm is None:
+            return len(REFERENCE_ROBOT.arm_lower_limits) + 2
+        return len(self.parameters().arm_lower_limits) + 2
+
+    def initial_positions(self):
+        """ζ(0) = [0, 0, 0, 0, 0, q0] (nζ); ScenarioError naming robot.q0."""
+        n_arm = self.num_reduced() - 2
+        q0 = list(self.q0) or [0.0] * n_arm
+        require_length("robot.q0", q0, n_arm)
+        return [0.0] * 5 + [float(v) for v in q0]
 
     def parameters(self):
         """The validated MobileManipulatorParameters; ScenarioError naming the field."""
@@ -45,7 +86,24 @@ class MobileRobotConfig:
             raise ScenarioError(f"field 'robot.{e.field}' {e.detail}") from None
         if self.urdf and not Path(self.urdf).is_file():
             raise ScenarioError(f"field 'robot.urdf': file {self.urdf} does not exist")
+        if self.arm is not None:
+            return self._arm_parameters(params)
         return params
+
+    def _arm_parameters(self, params):
+        """params with the arm block's arm, mount and limits; ScenarioError
+        naming robot.arm.<field> or robot.arm_mount.<field>."""
+        for name in ("xyz", "rpy"):
+            require_length(f"robot.arm_mount.{name}", getattr(self.arm_mount, name), 3)
+        params = dc.replace(params, arm=self.arm.description(),
+                            arm_mount_xyz=tuple(float(v) for v in self.arm_mount.xyz),
+                            arm_mount_rpy=tuple(float(v) for v in self.arm_mount.rpy))
+        try:
+            return mobile_arm_parameters(params)
+        except RobotDataError as e:
+            field = e.field if e.field.startswith(("robot.arm", "robot.q0")) \
+                else "robot.arm" + e.field.removeprefix("robot")
+            raise ScenarioError(f"field '{field}' {e.detail}") from None
 
     def check_plant(self, model_error=None):
         """Parses the URDF (with a systems.plants.model_error.ModelError, as the
@@ -59,7 +117,8 @@ class MobileRobotConfig:
             plant.Finalize()
             params.check_against_plant(plant)
         except RobotDataError as e:
-            raise ScenarioError(f"field 'robot.{e.field}' {e.detail}") from None
+            field = e.field if e.field.startswith("robot.") else f"robot.{e.field}"
+            raise ScenarioError(f"field '{field}' {e.detail}") from None
         except Exception as e:  # Drake's parser, or a model without the robot's joints
             text = str(e).strip()
             detail = text.splitlines()[0].removeprefix("error: ") if text else type(e).__name__
@@ -88,6 +147,7 @@ class MobileRun(Scenario):
         self.robot.check_plant(self.model_error.plant_error(num_links))
         require_nonnegative("drift_rate", self.drift_rate)
         require_nonnegative("lift_off_check_period", self.lift_off_check_period)
+        self.robot.initial_positions()
 
 
 @dc.dataclass
@@ -105,6 +165,9 @@ class MobileOpenLoopScenario(MobileRun):
 
     def validate(self):
         self.validate_run()
+        if self.robot.arm is not None:
+            raise ScenarioError("field 'robot.arm': the open-loop profile drives the reference "
+                                "robot's 3-DOF arm only (use kind mobile_control)")
         p = self.profile
         require_nonnegative("profile.start_time", p.start_time)
         require_positive("profile.ramp_time", p.ramp_time)

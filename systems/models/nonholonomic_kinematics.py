@@ -66,7 +66,8 @@ def constraint_bias(phi, xi_dot, out):
 
 @njit(cache=True)
 def fill_reduced_velocity_matrix(phi, r, b, S_bar):
-    """Writes S̄(ζ) = blockdiag(S(ξ), I3) into S_bar (8, 5): S(ξ) is
+    """Writes S̄(ζ) = blockdiag(S(ξ), I_na) into S_bar (3 + k, k; the reference
+    robot: (8, 5), n_a = 3 arm joints): S(ξ) is
     [[r/2 cosφ, r/2 cosφ], [r/2 sinφ, r/2 sinφ], [−r/2b, r/2b], [1, 0], [0, 1]]."""
     S_bar[:, :] = 0.0
     h = 0.5 * r
@@ -75,7 +76,7 @@ def fill_reduced_velocity_matrix(phi, r, b, S_bar):
     S_bar[1, 0] = S_bar[1, 1] = h * s
     S_bar[2, 0] = -r / (2.0 * b)
     S_bar[2, 1] = r / (2.0 * b)
-    for i in range(5):
+    for i in range(S_bar.shape[1]):
         S_bar[3 + i, i] = 1.0
 
 

@@ -109,6 +109,13 @@ class MobileManipulatorParameters:
     effort_limits: tuple = (30.0, 30.0, 80.0, 60.0, 30.0)
     # The URDF that describes this robot to the plant.
     urdf_path: str = field(default=str(URDF_PATH))
+    # An arm from a URDF (systems.plants.urdf_arm.UrdfArmDescription) in place of
+    # the 3-DOF arm, welded to the platform at arm_mount_xyz (m) and
+    # arm_mount_rpy (rad) in P (systems.plants.mobile_arm); None: the reference arm.
+    # With an arm, the limits above are the wheels' then the arm's (its URDF's).
+    arm: object = None
+    arm_mount_xyz: tuple = (0.0, 0.0, 0.0)
+    arm_mount_rpy: tuple = (0.0, 0.0, 0.0)
 
     def validate(self):
         """Raises RobotDataError (one line naming the field) for data that
@@ -182,6 +189,12 @@ def AddMobileManipulator(plant, params=REFERENCE_ROBOT, model_error=None):
     from the joints. They stay in the URDF and in `params` for the planners.
     """
     params.validate()
+    if params.arm is not None:
+        from systems.plants.mobile_arm import AddMobileArm  # (it imports this module)
+        if model_error is not None and not model_error.validate(len(ARM_LINK_NAMES)).is_nominal:
+            raise RobotDataError("robot.arm", "cannot be combined with a model_error (the "
+                                 "model error scales the reference arm's links)")
+        return AddMobileArm(plant, params).instance
     (instance,) = AddModelsWithError(plant, params.urdf_path, ARM_LINK_NAMES, END_EFFECTOR_FRAME,
                                      model_error)
     if plant.time_step() == 0.0:

@@ -254,9 +254,10 @@ class WheelConstraints(LeafSystem):
         if not (np.isfinite(drift_rate) and drift_rate >= 0):
             raise ValueError(f"drift_rate must be non-negative, got {drift_rate}")
         n = plant.num_velocities()
-        if n != NUM_POSITIONS or plant.num_positions() != NUM_POSITIONS:
-            raise ValueError(f"the plant must have ζ ∈ R^{NUM_POSITIONS}, got "
-                             f"{plant.num_positions()} positions")
+        if n != plant.num_positions() or n < NUM_POSITIONS - 3:
+            raise ValueError(f"the plant must have ζ = ζ̇'s layout, the base and wheels first "
+                             f"(≥ {NUM_POSITIONS - 3} entries), got "
+                             f"{plant.num_positions()} positions and {n} velocities")
         nu = plant.num_actuators()
         tree = TreeModel(plant)
         base = plant.GetJointByName(BASE_JOINT_NAME)
