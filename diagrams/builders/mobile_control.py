@@ -18,10 +18,11 @@ from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.builders.mobile import (MOBILE_STEP_SIGNALS, AddMobilePlant, ConnectActuation,
                                       mobile_info, mobile_logged_ports, mobile_step_ports)
-from diagrams.builders.mobile_multipriority import (REDUCED_SPEEDS, AddTaskReferences,
+from diagrams.builders.mobile_multipriority import (AddTaskReferences,
                                                     MakeMobileMultiPriorityController,
                                                     MakeMobileMultiPriorityResolver,
                                                     MakeMobileRegressor)
+from diagrams.builders.mobile_robot import MobileRobot, initial_state, null_blocks
 from diagrams.builders.roles import (DLS_GPM_ROLES, MOBILE_MULTIPRIORITY_ROLES, MOBILE_ROLES,
                                      present_outputs)
 from diagrams.builders.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain,
@@ -38,36 +39,34 @@ from diagrams.running.metrics import StepLogs
 from diagrams.running.monitors import (LoopMarginCheck, MakeLiftOffCheck, MakeSingularityCheck,
                                        MonitorStepPorts)
 from diagrams.running.simulate import BuiltDiagram, ExportOutputs
-from systems.models.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
-from systems.models.mobile_manipulator_model import MobileManipulatorModel
+from systems.models.closed_form_kinematics import ClosedFormCentreOfMass
 from systems.objectives.closed_form_objectives import OBJECTIVE_KINDS, ClosedFormObjectives
 from systems.objectives.objective_specs import (OBJECTIVE_SPECS, ObjectiveModel, build_objectives,
                                                 check_objective_specs)
 from systems.objectives.secondary_objectives import ObjectiveSet
 from systems.objectives.support_forces import QuasiStaticSupport, tip_over_objective
-from systems.plants.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, PHI
+from systems.plants.mobile_manipulator import PHI
 from systems.primitives.task_space_error import TaskSpaceError
 from systems.resolvers.multipriority_resolver import resolution_layout
 from systems.trajectories.end_effector_trajectory import EndEffectorTrajectory, end_effector_path
 
-# Names of the rows of x_E: the end-effector position, then one null direction
-# per secondary objective.
-EXTENDED_TASK_ROWS = ("x", "y", "z", "s1", "s2")
-
-
 def objective_model(model, kinematics, quasi_static=None):
-    """The robot's callables for the secondary objectives: closed-form
-    kinematics, S̄, and the tip-over hook (w2 from the dynamic N, its gradient
-    from the quasi-static centre-of-mass model quasi_static, by default
-    systems.objectives.support_forces.QuasiStaticSupport with the closed-form centre of mass)."""
+    """The robot's callables for the secondary objectives: kinematics
+    (closed form for the reference robot), S̄, the arm's joint limits, and the
+    tip-over hook (w2 from the dynamic N, its gradient from the quasi-static
+    centre-of-mass model quasi_static, by default
+    systems.objectives.support_forces.QuasiStaticSupport with the closed-form
+    centre of mass; any arm: the model's)."""
     if quasi_static is None:
-        quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params))
+        quasi_static = QuasiStaticSupport(model, ClosedFormCentreOfMass(model.params)
+                                          if model.params.arm is None else None)
     params = model.params
+    n = model.num_reduced
     return ObjectiveModel(
-        num_reduced=NUM_REDUCED, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
+        num_reduced=n, kinematics=kinematics, tangent=model.reduced_velocity_matrix,
         jacobian_derivatives=kinematics.jacobian_derivatives,
-        joint_position_indices=list(range(ARM.start, ARM.stop)),
-        joint_reduced_indices=[2, 3, 4],
+        joint_position_indices=list(range(5, 3 + n)),
+        joint_reduced_indices=list(range(2, n)),
         joint_lower=list(params.arm_lower_limits), joint_upper=list(params.arm_upper_limits),
         tip_over_value=tip_over_objective,
         tip_over_gradient=quasi_static.tip_over_gradient)
@@ -79,7 +78,8 @@ def role_sizes(scenario):
     reduced speeds, m end-effector rows, n_s secondary objectives, n_c
     support forces; with !MultiPriority, k = m + n_s task rows and p base
     parameters."""
-    sizes = {"nx": 2 * NUM_POSITIONS, "n": NUM_REDUCED, "m": 3,
+    n = scenario.robot.num_reduced()
+    sizes = {"nx": 2 * (n + 3), "n": n, "m": 3,
              "n_s": len(scenario.objectives), "n_c": 3}
     if isinstance(scenario.controller, MultiPriority):
         sizes["k"] = sizes["m"] + sizes["n_s"]
@@ -110,16 +110,16 @@ def MakeObjectiveSet(scenario, objectives=None):
     When every entry is a spec of w1 or w2, the set evaluates them by one
     compiled call (systems.objectives.closed_form_objectives; the same results to the bit).
     """
-    params = scenario.robot.parameters()
-    model, kinematics = MobileManipulatorModel(params), ClosedFormKinematics(params)
-    centre_of_mass = ClosedFormCentreOfMass(params)
+    robot = MobileRobot(scenario.robot.parameters())
+    model, kinematics = robot.model(), robot.kinematics
+    centre_of_mass = robot.centre_of_mass
     quasi_static = QuasiStaticSupport(model, centre_of_mass)
-    robot = objective_model(model, kinematics, quasi_static)
+    hooks = objective_model(model, kinematics, quasi_static)
     built, from_specs = [], True
     for entry in scenario.objectives if objectives is None else objectives:
         if isinstance(entry, (str, *OBJECTIVE_SPECS.values())):
             try:
-                entry, = build_objectives([entry], robot).objectives
+                entry, = build_objectives([entry], hooks).objectives
             except ValueError as e:
                 raise ScenarioError(f"field 'objectives': {e}") from None
         else:
@@ -127,13 +127,14 @@ def MakeObjectiveSet(scenario, objectives=None):
         built.append(entry)
     names = [o.name for o in built]
     compiled = None  # (one w1_safe: at most one manipulability objective)
-    if from_specs and set(names) <= set(OBJECTIVE_KINDS) and len(set(names)) == len(names):
+    if (robot.reference and from_specs and set(names) <= set(OBJECTIVE_KINDS)
+            and len(set(names)) == len(names)):
         w1_safe = next((o.w1_safe for o in built if o.name == "manipulability"), 0.0)
         compiled = ClosedFormObjectives(names, w1_safe, kinematics, centre_of_mass, quasi_static)
-    return ObjectiveSet(built, NUM_REDUCED, compiled=compiled)
+    return ObjectiveSet(built, robot.num_reduced, compiled=compiled)
 
 
-def _add_multipriority(builder, scenario, measured, trajectory, resolver, controller):
+def _add_multipriority(builder, scenario, robot, measured, trajectory, resolver, controller):
     """The !MultiPriority chain: stacked references, resolver and controller
     (the given ones, or the scenario's); returns (controller, logged ports,
     info for the results)."""
@@ -161,7 +162,7 @@ def _add_multipriority(builder, scenario, measured, trajectory, resolver, contro
     roles = MOBILE_MULTIPRIORITY_ROLES
     resolution = resolver.GetOutputPort("resolution")
     layout = {name: (resolution, start, stop) for name, start, stop in resolution_layout(
-        NUM_REDUCED, [TASK_DIM] + [1] * len(scenario.objectives))}
+        robot.num_reduced, [TASK_DIM] + [1] * len(scenario.objectives))}
     logs = {"qdot_r": layout["qdot_r"], "priority_task_error": layout["task_error"],
             **present_outputs(roles["controller"], controller)}
     if scenario.controller.mode != "adaptive":
@@ -204,7 +205,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     # What the controllers read (with sensor noise, if the scenario has it).
     measured = MeasuredState(builder, plant, scenario.model_error, scenario.control_period,
                              scenario.duration)
-    kinematics = ClosedFormKinematics(params)
+    robot = MobileRobot(params)
+    kinematics = robot.kinematics
     h = scenario.control_period
     p = scenario.path
     trajectory = AddGivenOrNamed(builder, trajectory, "end_effector_trajectory",
@@ -226,7 +228,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     builder.Connect(support.GetOutputPort("support_forces"),
                     objectives.GetInputPort("support_forces"))
     errors = builder.AddNamedSystem("task_space_error", TaskSpaceError(
-        kinematics, plant.num_positions(), plant.num_velocities(), REDUCED_SPEEDS))
+        kinematics, plant.num_positions(), plant.num_velocities(), robot.reduced_speeds))
     builder.Connect(state, errors.GetInputPort("plant_state"))
     builder.Connect(trajectory.GetOutputPort("references"), errors.GetInputPort("references"))
 
@@ -234,21 +236,22 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     g = scenario.controller
     if isinstance(g, Rannc):
         chain = AddEgpmRanncChain(
-            builder, g, plant, kinematics, measured, trajectory, objectives, REDUCED_SPEEDS,
-            params.speed_limits, h, headings=[PHI], joints=range(ARM.start, ARM.stop),
-            margin_model=MobileManipulatorModel(params, plant), rows=EXTENDED_TASK_ROWS,
+            builder, g, plant, kinematics, measured, trajectory, objectives, robot.reduced_speeds,
+            params.speed_limits, h, headings=[PHI], joints=robot.arm_positions,
+            margin_model=robot.model(plant), rows=robot.task_rows(robot.num_reduced - 3),
             selector_name="reduced_speeds", roles=roles, resolver=resolver, planner=planner,
-            controller=controller)
+            controller=controller, block_sizes=null_blocks(robot.num_reduced - 3,
+                                                           len(scenario.objectives)))
         controller, extra_logs = chain.controller, chain.logged
         checks += chain.checks
     elif isinstance(g, MultiPriority):
         controller, extra_logs, mp_info = _add_multipriority(
-            builder, scenario, measured, trajectory, resolver, controller)
+            builder, scenario, robot, measured, trajectory, resolver, controller)
         checks.append(LoopMarginCheck(
-            MobileManipulatorModel(params, plant), None, plant, REDUCED_SPEEDS,
-            ["q̇_L", "q̇_R", "q̇_1", "q̇_2", "q̇_3"], g.K, h, g.loop_margin_check_period))
+            robot.model(plant), None, plant, robot.reduced_speeds, robot.speed_names(), g.K, h,
+            g.loop_margin_check_period))
     else:
-        chain = AddDlsGpmController(builder, g, MobileManipulatorModel(params), measured,
+        chain = AddDlsGpmController(builder, g, robot.model(), measured,
                                     trajectory, objectives, objective_names, h, roles=roles,
                                     controller=controller, effort_limits=params.effort_limits)
         controller, extra_logs = chain.controller, chain.logged
@@ -289,8 +292,8 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     info["lap_period"] = scenario.lap_period
     if isinstance(g, MultiPriority):
         info.update(mp_info)
-    return BuiltDiagram(diagram, plant, loggers, np.zeros(plant.num_positions() * 2), info,
+    return BuiltDiagram(diagram, plant, loggers, initial_state(scenario), info,
                         checks, {"wheel_constraints": wheels, "support_forces": support,
                                  "controller": controller},
-                        {"null_basis": (NUM_REDUCED - 3, NUM_REDUCED)}, visualizer,
+                        {"null_basis": (robot.num_reduced - 3, robot.num_reduced)}, visualizer,
                         step_loggers, step_signals, scenario=scenario)

@@ -62,36 +62,36 @@ Choices (ours; issue #15 leaves them open):
 import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, Multiplexer
 
+from diagrams.builders.mobile_robot import MobileRobot
 from diagrams.configs.multipriority import TASK_DIM
 from systems.controllers.multipriority_controller import MultiPriorityController
-from systems.models.closed_form_kinematics import ClosedFormCentreOfMass, ClosedFormKinematics
-from systems.models.mobile_manipulator_model import MobileManipulatorModel
 from systems.models.nonholonomic_kinematics import (fill_reduced_velocity_matrix,
                                                     reduced_velocity_matrix_rate_times)
 from systems.models.reduced_regressor import ReducedRegressor
 from systems.models.rigid_body_tree import TreeModel
 from systems.models.tree_regressor import inertial_parameters
 from systems.objectives.support_forces import quasi_static_support_forces, support_matrix
-from systems.plants.mobile_manipulator import ARM, NUM_POSITIONS, NUM_REDUCED, WHEELS
+from systems.plants.mobile_manipulator import ARM, WHEELS
 from systems.resolvers.multipriority_resolver import MultiPriorityResolver
 from systems.resolvers.objective_tasks import ObjectiveTasks
 
-# q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the plant's velocity vector ζ̇
-# (diagrams.builders.mobile_control uses them too).
+# q̇ = [φ̇_L, φ̇_R, q̇1, q̇2, q̇3] are these entries of the reference robot's velocity
+# vector ζ̇ (any arm: MobileRobot.reduced_speeds, 3 … nζ − 1).
 REDUCED_SPEEDS = [WHEELS.start, WHEELS.start + 1, ARM.start, ARM.start + 1, ARM.start + 2]
 
 
 def MakeMobileRegressor(params):
     """The ReducedRegressor of the robot's data (its nominal plant's tree,
-    S̄ and Ṡ̄ of its wheels) and the base parameters a of that data."""
-    model = MobileManipulatorModel(params)
+    S̄ and Ṡ̄ of its wheels; any arm) and the base parameters a of that data."""
+    robot = MobileRobot(params)
+    model = robot.model()
     r, b = float(params.wheel_radius), float(params.half_track)
     tree = TreeModel(model.plant)
     regressor = ReducedRegressor(
         tree, lambda zeta, out: fill_reduced_velocity_matrix(zeta[2], r, b, out),
         lambda zeta, qdot, w, out: reduced_velocity_matrix_rate_times(zeta[2], qdot, w, r, b,
                                                                        out),
-        NUM_REDUCED)
+        robot.num_reduced)
     names = regressor.name_parameters(model.plant.GetVelocityNames(
         add_model_instance_prefix=False))
     return regressor, regressor.parameters(inertial_parameters(tree)), names
@@ -103,22 +103,23 @@ def MakeMobileMultiPriorityResolver(scenario, objective_set):
     order) with the quasi-static support forces; ports as
     diagrams.builders.roles.MOBILE_MULTIPRIORITY_ROLES["resolver"]."""
     params = scenario.robot.parameters()
+    robot = MobileRobot(params)
     g = scenario.controller
-    centre_of_mass = ClosedFormCentreOfMass(params)
+    centre_of_mass = robot.centre_of_mass
     C_inv = np.linalg.inv(support_matrix(params.contact_points))
 
     def support_forces(zeta):  # N_qs(ζ)
         return quasi_static_support_forces(centre_of_mass(zeta)[0], centre_of_mass.mass,
                                            params.gravity, C_inv)
 
-    tasks = ObjectiveTasks(ClosedFormKinematics(params), TASK_DIM, objective_set.objectives,
-                           NUM_REDUCED, support_forces)
+    tasks = ObjectiveTasks(robot.kinematics, TASK_DIM, objective_set.objectives,
+                           robot.num_reduced, support_forces)
     rows = [g.objective_rows[name] for name in objective_set.names]
     return MultiPriorityResolver(
-        tasks, tasks.dims, [g.Lambda] + [row.gain for row in rows], NUM_REDUCED,
+        tasks, tasks.dims, [g.Lambda] + [row.gain for row in rows], robot.num_reduced,
         damping=[0.0] + [row.damping for row in rows], method=g.resolver,
         projector_damping=[0.0] + [row.damping for row in rows] if g.resolver == "recursive"
-        else None, num_positions=NUM_POSITIONS)
+        else None, num_positions=robot.num_positions)
 
 
 def MakeMobileMultiPriorityController(scenario, num_objectives):
@@ -127,12 +128,14 @@ def MakeMobileMultiPriorityController(scenario, num_objectives):
     (a, parameter names); ports as
     diagrams.builders.roles.MOBILE_MULTIPRIORITY_ROLES["controller"]."""
     g = scenario.controller
-    regressor, a_true, names = MakeMobileRegressor(scenario.robot.parameters())
+    params = scenario.robot.parameters()
+    robot = MobileRobot(params)
+    regressor, a_true, names = MakeMobileRegressor(params)
     Gamma = np.full(regressor.num_parameters, g.gamma)
     controller = MultiPriorityController(
         regressor, a_true, g.initial_estimate_scale * a_true, g.K, g.k1, Gamma, TASK_DIM,
-        scenario.control_period, mode=g.mode, num_positions=NUM_POSITIONS,
-        reduced_speeds=REDUCED_SPEEDS, num_task_rows=TASK_DIM + num_objectives)
+        scenario.control_period, mode=g.mode, num_positions=robot.num_positions,
+        reduced_speeds=robot.reduced_speeds, num_task_rows=TASK_DIM + num_objectives)
     return controller, a_true, names
 
 

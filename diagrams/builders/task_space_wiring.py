@@ -87,7 +87,8 @@ def AddObjectives(builder, objectives, make_set, plant, measured, num_objectives
 
 def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, objectives,
                       speeds, speed_limits, h, *, headings, joints, margin_model, rows,
-                      selector_name, roles, resolver=None, planner=None, controller=None):
+                      selector_name, roles, resolver=None, planner=None, controller=None,
+                      block_sizes=None):
     """Adds the EGPM resolver, fuzzy planner and RANNC (Rannc `config`'s, or
     the given ones), a selector of the reduced speeds q̇, their connections
     and the discrete-loop margin check.
@@ -110,6 +111,8 @@ def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, 
         selector_name: name of the q̇ selector (a MatrixGain).
         roles: the diagram's roles (diagrams.builders.roles); their optional outputs
             the systems have are logged.
+        block_sizes: the null directions m_si of each objective (Σ = n − m;
+            default: one each).
     Returns:
         a TaskSpaceChain (logged: each role's optional outputs, x_E, x_Ed, q̇_s).
     """
@@ -129,7 +132,8 @@ def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, 
         builder.Connect(objectives.GetOutputPort(name), planner.GetInputPort(name))
     builder.Connect(select.get_output_port(), planner.GetInputPort("joint_speeds"))
     resolver = AddGivenOrNamed(builder, resolver, "egpm_resolver", lambda: EgpmResolver(
-        kinematics, [1] * num_objectives, nq, nv, speeds, h, g.null_space_continuity,
+        kinematics, block_sizes or [1] * num_objectives, nq, nv, speeds, h,
+        g.null_space_continuity,
         xddot_sd_filter_time_constant=g.xddot_sd_filter_time_constant))
     builder.Connect(measured, resolver.GetInputPort("plant_state"))
     builder.Connect(trajectory.GetOutputPort("references"), resolver.GetInputPort("references"))

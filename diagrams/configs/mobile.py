@@ -3,7 +3,6 @@ open-loop scenario (kind `mobile_open_loop`, seed 000; diagrams.builders.mobile
 builds it)."""
 
 import dataclasses as dc
-import typing
 from pathlib import Path
 
 from pydrake.multibody.plant import MultibodyPlant
@@ -31,6 +30,17 @@ class ArmMount:
 
 
 @dc.dataclass
+class MobileArmConfig(UrdfArmConfig):
+    """The arm on the platform: an arm from a URDF (diagrams.configs.urdf_arm
+    .UrdfArmConfig's fields), or, with urdf "" (the default), the reference
+    robot's own 3-DOF arm."""
+
+    # A robot of example-robot-data by name (panda, ur3, ur5, ur10), a path to a
+    # .urdf file, or "" for the reference robot's arm.
+    urdf: str = ""
+
+
+@dc.dataclass
 class MobileRobotConfig:
     """Which robot: its URDF and the data the URDF does not carry; with an
     `arm` block, the platform of that URDF carrying an arm from a URDF in
@@ -51,16 +61,21 @@ class MobileRobotConfig:
     # Castor contact (x, y) in the platform frame P (m); not in the URDF.
     castor_position: list[float] = dc.field(
         default_factory=lambda: list(REFERENCE_ROBOT.castor_position))
-    # An arm from a URDF on the platform (None, the default: the reference robot's arm).
-    arm: typing.Optional[UrdfArmConfig] = None
+    # An arm from a URDF on the platform (urdf "", the default: the reference robot's arm).
+    arm: MobileArmConfig = dc.field(default_factory=MobileArmConfig)
     # The arm's pose on the platform (read only with `arm`).
     arm_mount: ArmMount = dc.field(default_factory=ArmMount)
     # The arm's initial joint positions (rad; [] = all 0): ζ(0) = [0, 0, 0, 0, 0, q0].
     q0: list[float] = dc.field(default_factory=list)
 
+    @property
+    def has_arm(self):
+        """True with an arm from a URDF (robot.arm.urdf given)."""
+        return bool(self.arm.urdf)
+
     def num_reduced(self):
         """n, the reduced speeds q̇ = [φ̇_L, φ̇_R, q̇_arm]: 5, or 2 + the arm's joints."""
-        if self.arm is None:
+        if not self.has_arm:
             return len(REFERENCE_ROBOT.arm_lower_limits) + 2
         return len(self.parameters().arm_lower_limits) + 2
 
@@ -86,7 +101,7 @@ class MobileRobotConfig:
             raise ScenarioError(f"field 'robot.{e.field}' {e.detail}") from None
         if self.urdf and not Path(self.urdf).is_file():
             raise ScenarioError(f"field 'robot.urdf': file {self.urdf} does not exist")
-        if self.arm is not None:
+        if self.has_arm:
             return self._arm_parameters(params)
         return params
 
@@ -165,7 +180,7 @@ class MobileOpenLoopScenario(MobileRun):
 
     def validate(self):
         self.validate_run()
-        if self.robot.arm is not None:
+        if self.robot.has_arm:
             raise ScenarioError("field 'robot.arm': the open-loop profile drives the reference "
                                 "robot's 3-DOF arm only (use kind mobile_control)")
         p = self.profile

@@ -15,6 +15,7 @@ from systems.controllers.adaptive_neural_controller import ADAPTATION_LAWS
 from systems.controllers.dls_gpm_controller import (PAPER_ALPHA, PAPER_DELTA, PAPER_K_D, PAPER_K_P,
                                                     PAPER_LAMBDA_MAX)
 from systems.models.closed_form_kinematics import ClosedFormKinematics
+from systems.models.mobile_arm_model import MobileArmModel
 from systems.objectives.objective_specs import (OBJECTIVE_SPECS, ManipulabilitySpec, ObjectiveSpec,
                                                 TipOverSpec, check_objective_specs)
 from systems.planners.fuzzy_self_motion_planner import DISTRIBUTIONS
@@ -188,9 +189,18 @@ class MobileControlScenario(MobileRun):
         self.validate_run()
         require_length("path.start", self.path.start, 3)
         check_lap_period(self.lap_period, self.path)
-        specs = check_scenario_objectives(self.objectives, NUM_REDUCED - 3, "null direction",
-                                          ROBOT_OBJECTIVES, "this robot")
-        self.controller.validate("controller", len(self.objectives))
+        n = self.robot.num_reduced()
+        if not self.robot.has_arm:
+            specs = check_scenario_objectives(self.objectives, n - 3, "null direction",
+                                              ROBOT_OBJECTIVES, "this robot")
+            self.controller.validate("controller", len(self.objectives))
+        else:  # n − 3 null directions shared among 1 … n − 3 objectives
+            if not 1 <= len(self.objectives) <= n - 3:
+                raise ScenarioError(f"field 'objectives' must list 1 to {n - 3} objectives "
+                                    f"(the arm's null directions), got {len(self.objectives)}")
+            specs = check_scenario_objectives(self.objectives, len(self.objectives),
+                                              "entry", ROBOT_OBJECTIVES, "this robot")
+            self.controller.validate("controller", len(self.objectives), num_reduced=n)
         check_controller_objective(self.controller, specs)
         if isinstance(self.controller, MultiPriority):
             self.controller.check_rows("controller", [spec.name for spec in specs])
@@ -248,9 +258,11 @@ def check_controller_objective(controller, specs):
 
 def check_start(scenario):
     """Refuses a start the run cannot leave: a desired path whose height over
-    a full swing leaves the arm's vertical reach, or a singular end-effector
-    Jacobian at the initial configuration ζ = 0."""
+    a full swing leaves the arm's vertical reach (the reference arm), or a
+    singular end-effector Jacobian at the initial configuration ζ(0)."""
     params = scenario.robot.parameters()
+    if params.arm is not None:
+        return _check_arm_start(scenario, params)
     p = scenario.path
     shoulder = params.arm_base[2] + params.link_lengths[0]
     reach = params.link_lengths[1] + params.link_lengths[2]
@@ -265,5 +277,16 @@ def check_start(scenario):
     if sigma < scenario.singularity_threshold:
         raise ScenarioError(f"field 'robot': the main task (end-effector position) is singular "
                             f"at the start: smallest singular value of its Jacobian "
+                            f"{sigma:.3g} < singularity_threshold "
+                            f"{scenario.singularity_threshold:g}")
+
+
+def _check_arm_start(scenario, params):
+    """check_start for an arm from a URDF: J at ζ(0) = [0, robot.q0] not singular."""
+    _, J = MobileArmModel(params).kinematics(np.asarray(scenario.robot.initial_positions()))
+    sigma = smallest_singular_value(J)
+    if sigma < scenario.singularity_threshold:
+        raise ScenarioError(f"field 'robot.q0': the main task (end-effector position) is "
+                            f"singular at the start: smallest singular value of its Jacobian "
                             f"{sigma:.3g} < singularity_threshold "
                             f"{scenario.singularity_threshold:g}")

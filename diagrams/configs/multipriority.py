@@ -65,13 +65,13 @@ class MultiPriority:
     # evaluated along the run (s; also at t = 0). Below 1 is a warning in meta.
     loop_margin_check_period: float = 0.01
 
-    def validate(self, field, num_objectives):
+    def validate(self, field, num_objectives, num_reduced=NUM_REDUCED):
         """ScenarioError naming `field`.<name> (the objectives' rows:
         `check_rows`)."""
         require_choice(f"{field}.mode", self.mode, CONTROLLER_MODES)
         require_choice(f"{field}.resolver", self.resolver, RESOLVER_METHODS)
         require_positive(f"{field}.initial_estimate_scale", self.initial_estimate_scale)
-        require_length(f"{field}.K", self.K, NUM_REDUCED)
+        require_length(f"{field}.K", self.K, num_reduced)
         require_positive(f"{field}.K", self.K)
         require_positive(f"{field}.k1", self.k1)
         require_length(f"{field}.Lambda", self.Lambda, TASK_DIM)
