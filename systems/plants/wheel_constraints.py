@@ -231,7 +231,9 @@ class WheelConstraints(LeafSystem):
         - constraint_residual
         - ground_wrench
 
-    ``plant_state`` is [ζ; ζ̇] (16); ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3]
+    Sizes are the plant's: n = nζ = nv, the planar base and the two wheels
+    first (the reference robot: 8; the Panda on the platform, systems.plants
+    .mobile_arm: 12). ``plant_state`` is [ζ; ζ̇] (16); ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3]
     (N m), the plant's actuation input. ``constraint_force`` is Āᵀλ (8, N or
     N m, for the plant's applied-generalized-force input), ``multipliers`` λ =
     [λ_lat, λ_L, λ_R] (N), ``constraint_residual`` A(ξ) ξ̇ (3, m/s),
