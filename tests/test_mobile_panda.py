@@ -159,6 +159,10 @@ def test_each_method_runs_on_the_panda(name, error_bound, tmp_path):
     assert np.abs(arrays["task_error"]).max() < error_bound
     assert np.abs(arrays["constraint_residual"]).max() < 1e-6
     assert arrays["support_forces"].min() > 0.0
+    # The results' static support forces are those at ζ(0), the ready pose.
+    assert arrays["static_support_forces"].sum() == pytest.approx(arrays["total_weight"][0])
+    np.testing.assert_allclose(arrays["static_support_forces"], arrays["support_forces"][0],
+                               rtol=0.05)
     metrics = meta["metrics"]
     assert metrics["control_steps"] == 301 and np.isfinite(metrics["rms_position_error"])
 

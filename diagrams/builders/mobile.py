@@ -119,11 +119,14 @@ def _tip_over_objectives(N):
 MOBILE_STEP_SIGNALS = {"tip_over_objective": (_tip_over_objectives, ("support_forces",))}
 
 
-def mobile_info(plant, params):
-    """Robot data for the results file, at rest at ζ = 0: contact points,
-    static support forces, weight, footprint, names."""
+def mobile_info(plant, params, initial_positions=None):
+    """Robot data for the results file, at rest at ζ(0) (default ζ = 0; the
+    platform at the origin): contact points, static support forces, weight,
+    footprint, names."""
     context = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(context, np.zeros(plant.num_positions() + plant.num_velocities()))
+    if initial_positions is not None:
+        plant.SetPositions(context, np.asarray(initial_positions, dtype=float))
     mass = plant.CalcTotalMass(context)
     com_W = plant.CalcCenterOfMassPositionInWorld(context)  # P = W at the initial pose
     C_inv = np.linalg.inv(support_matrix(params.contact_points))

@@ -286,7 +286,7 @@ def BuildMobileControlDiagram(scenario, meshcat=None, *, trajectory=None, resolv
     ExportOutputs(builder, {"plant_state": state, "actuation": actuation}, export)
     diagram = builder.Build()
     diagram.set_name(f"mobile_{scenario.controller.name}")
-    info = mobile_info(plant, params)
+    info = mobile_info(plant, params, scenario.robot.initial_positions())
     info["objective_names"] = list(objective_names)
     info["task_error_meaning"] = "end-effector position error x - x_d (m)"
     info["lap_period"] = scenario.lap_period
