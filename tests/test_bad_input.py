@@ -418,12 +418,12 @@ def test_a_read_only_out_folder_stops_before_the_run(tmp_path, capsys):
      "field 'objectives[0].name' is unknown; ManipulabilitySpec (the choice without a tag"),
 ])
 def test_objective_parameters_are_checked_before_building(objectives, message, monkeypatch):
-    import diagrams.builders.mobile_control as mobile_control
+    import diagrams.builders.mobile_robot as mobile_robot  # where the builders make models
 
     def no_build(*args, **kwargs):
         raise AssertionError("built before the scenario was checked")
 
-    monkeypatch.setattr(mobile_control, "MobileManipulatorModel", no_build)
+    monkeypatch.setattr(mobile_robot, "MobileManipulatorModel", no_build)
     with pytest.raises(ScenarioError, match=re.escape(message)):
         load_scenario("mm_egpm_fuzzy_nn", {k: v.schema for k, v in KINDS.items()},
                       overrides=[parse_set(f"objectives={objectives}")])
