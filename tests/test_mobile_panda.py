@@ -161,8 +161,14 @@ def test_each_method_runs_on_the_panda(name, error_bound, tmp_path):
     assert arrays["support_forces"].min() > 0.0
     # The results' static support forces are those at ζ(0), the ready pose.
     assert arrays["static_support_forces"].sum() == pytest.approx(arrays["total_weight"][0])
-    np.testing.assert_allclose(arrays["static_support_forces"], arrays["support_forces"][0],
-                               rtol=0.05)
+    np.testing.assert_allclose(arrays["static_support_forces"],
+                               QuasiStaticSupport(MobileArmModel(scenario.robot.parameters()))(
+                                   np.asarray(scenario.robot.initial_positions()))[0], rtol=1e-9)
+    lift = arrays["support_forces"][0].sum() / arrays["total_weight"][0]
+    if name in ("mm_panda_dls_gpm", "mm_panda_multipriority_nonlinear"):
+        assert lift == pytest.approx(1.0, abs=0.05)  # the exact model holds the arm up
+    else:  # â(0) = 0.5 a, or RANNC without a model: the arm starts to fall
+        assert lift < 0.95
     metrics = meta["metrics"]
     assert metrics["control_steps"] == 301 and np.isfinite(metrics["rms_position_error"])
 

@@ -18,6 +18,11 @@ from systems.plants.mobile_arm import PANDA_MOUNT_XYZ, mobile_arm_parameters
 from systems.plants.wheel_constraints import DEFAULT_DRIFT_RATE
 
 
+# Bounds of an arm's mount in P (m, rad) and of its locked joints (rad or m).
+MAX_MOUNT_DISTANCE = 2.0
+MAX_MOUNT_ANGLE = 10.0
+
+
 @dc.dataclass
 class ArmMount:
     """Where an arm's root link sits on the platform: X_PB in the platform frame P."""
@@ -84,6 +89,12 @@ class MobileRobotConfig:
         n_arm = self.num_reduced() - 2
         q0 = list(self.q0) or [0.0] * n_arm
         require_length("robot.q0", q0, n_arm)
+        params = self.parameters()
+        for k, (v, low, high) in enumerate(zip(q0, params.arm_lower_limits,
+                                               params.arm_upper_limits)):
+            if not low <= v <= high:
+                raise ScenarioError(f"field 'robot.q0[{k}]' = {v} is outside the joint's "
+                                    f"limits [{low:g}, {high:g}]")
         return [0.0] * 5 + [float(v) for v in q0]
 
     def parameters(self):
@@ -108,8 +119,16 @@ class MobileRobotConfig:
     def _arm_parameters(self, params):
         """params with the arm block's arm, mount and limits; ScenarioError
         naming robot.arm.<field> or robot.arm_mount.<field>."""
-        for name in ("xyz", "rpy"):
-            require_length(f"robot.arm_mount.{name}", getattr(self.arm_mount, name), 3)
+        for name, bound in (("xyz", MAX_MOUNT_DISTANCE), ("rpy", MAX_MOUNT_ANGLE)):
+            value = getattr(self.arm_mount, name)
+            require_length(f"robot.arm_mount.{name}", value, 3)
+            if not all(abs(v) <= bound for v in value):
+                raise ScenarioError(f"field 'robot.arm_mount.{name}' must lie within ±{bound:g}, "
+                                    f"got {list(value)}")
+        for name, position in self.arm.locked.items():
+            if not abs(position) <= MAX_MOUNT_ANGLE:
+                raise ScenarioError(f"field 'robot.arm.locked.{name}' must lie within "
+                                    f"±{MAX_MOUNT_ANGLE:g}, got {position}")
         params = dc.replace(params, arm=self.arm.description(),
                             arm_mount_xyz=tuple(float(v) for v in self.arm_mount.xyz),
                             arm_mount_rpy=tuple(float(v) for v in self.arm_mount.rpy))
@@ -183,6 +202,9 @@ class MobileOpenLoopScenario(MobileRun):
         if self.robot.has_arm:
             raise ScenarioError("field 'robot.arm': the open-loop profile drives the reference "
                                 "robot's 3-DOF arm only (use kind mobile_control)")
+        if self.robot.q0:
+            raise ScenarioError("field 'robot.q0': the open-loop run starts at ζ = 0 "
+                                "(its controller holds q_a = 0)")
         p = self.profile
         require_nonnegative("profile.start_time", p.start_time)
         require_positive("profile.ramp_time", p.ramp_time)
