@@ -3,9 +3,7 @@
 # (ζ ∈ R¹¹, q̇ ∈ R⁸), five null directions shared by three objectives (2, 2, 1).
 kind: mobile_control
 description: "EGPM + fuzzy planner + RANNC on the Panda mounted on the platform"
-# Ours: 3 s. With these gains the wrist joints 5 and 6 saturate at their 12 N m from
-# about 3.4 s, the integral winds up, and the right wheel lifts off at 4.33 s.
-duration: 3.0
+duration: 10.0
 control_period: 0.001
 robot:
   # Ours: the flange joint panda_joint7 locked at its ready position. It does not move
@@ -37,12 +35,15 @@ controller: !Rannc
   self_motion_speed_scale: 0.2
   num_hidden: 50
   # Ours: RANNC has no model, and the Panda's elbow carries 22 N m of gravity at q0;
-  # with the paper's Λ = 2, K_P = 25, K_I = 10 the arm sags 0.5 m within 1 s. Λ = 5,
-  # K_P = K_I = 50 and a boundary layer φ = 0.5 on K = 0.5 (the discrete loop's
-  # margin stays above 1 with the flange locked) keep the error near 2 cm.
-  Lambda: [5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 5.0]
-  K_P: [50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0]
-  K_I: [50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0]
+  # with the paper's Λ = 2, K_P = 25, K_I = 10 the arm sags 0.5 m within 1 s. On the
+  # end-effector rows x, y, z: Λ = 5, K_P = K_I = 50; on the five null rows the paper's
+  # Λ, K_P, K_I (with 50 there too, the null rows' integrals wind up, wrist joints 5
+  # and 6 saturate at 12 N m from 3.4 s, and the right wheel lifts off at 4.33 s).
+  # A boundary layer φ = 0.5 on K = 0.5 in place of sgn: the discrete loop's margin
+  # stays above 1 (1.40 over the run) with the flange locked.
+  Lambda: [5.0, 5.0, 5.0, 2.0, 2.0, 2.0, 2.0, 2.0]
+  K_P: [50.0, 50.0, 50.0, 25.0, 25.0, 25.0, 25.0, 25.0]
+  K_I: [50.0, 50.0, 50.0, 10.0, 10.0, 10.0, 10.0, 10.0]
   K: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]
   boundary_layer: 0.5
   gamma: 0.01
