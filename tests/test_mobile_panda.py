@@ -8,6 +8,7 @@ import re
 import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import DiagramBuilder
 
 from conftest import constant_actuation
@@ -16,7 +17,7 @@ from diagrams.configs.mobile import MobileRobotConfig
 from diagrams.loading.scenario_io import ScenarioError, load_scenario, with_duration
 from diagrams.running.run import SCHEMAS, run_scenario
 from systems.models.mobile_arm_model import MobileArmModel
-from systems.objectives.support_forces import QuasiStaticSupport
+from systems.objectives.support_forces import QuasiStaticSupport, support_matrix
 from systems.plants.mobile_arm import PANDA_MOUNT_XYZ, PANDA_READY, panda_on_platform
 
 pytest.importorskip("cmeel")  # example-robot-data's runtime (the optional extra `robots`)
@@ -178,3 +179,54 @@ def test_the_scenarios_limit_lists_follow_the_arm():
     bad = dc.replace(scenario, controller=dc.replace(scenario.controller, K_P=[1.0, 1.0]))
     with pytest.raises(ScenarioError, match="controller.K_P"):
         with_duration(bad, 1.0)
+
+
+def newton_euler_support_forces(plant, context):
+    """N from Σ over every body of m (a_Cm − g) and İω terms, moments about O_m
+    in P, with the plant's accelerations (independent of the wrench pass)."""
+    g = plant.gravity_field().gravity_vector()
+    X_WP = plant.GetBodyByName("platform").body_frame().CalcPoseInWorld(context)
+    force, moment = np.zeros(3), np.zeros(3)
+    for i in range(1, plant.num_bodies()):
+        body = plant.get_body(BodyIndex(i))
+        M = body.default_spatial_inertia()
+        X_WB = body.body_frame().CalcPoseInWorld(context)
+        V = body.body_frame().CalcSpatialVelocityInWorld(context)
+        A = plant.EvalBodySpatialAccelerationInWorld(context, body)
+        R = X_WB.rotation().matrix()
+        r = R @ M.get_com()
+        w, alpha = V.rotational(), A.rotational()
+        a_cm = A.translational() + np.cross(alpha, r) + np.cross(w, np.cross(w, r))
+        I_cm = R @ M.Shift(M.get_com()).CalcRotationalInertia().CopyToFullMatrix3() @ R.T
+        f = M.get_mass() * (a_cm - g)
+        force += f
+        moment += (np.cross(X_WB.translation() + r - X_WP.translation(), f) + I_cm @ alpha
+                   + np.cross(w, I_cm @ w))
+    R_PW = X_WP.rotation().matrix().T
+    f_P, m_P = R_PW @ force, R_PW @ moment
+    return np.linalg.solve(support_matrix(PARAMS.contact_points), [f_P[2], m_P[0], m_P[1]])
+
+
+def test_in_motion_the_support_forces_balance_the_pandas_inertial_forces(model):
+    builder = DiagramBuilder()
+    plant, wheels, support, _, _ = AddMobilePlant(builder, panda_robot(), 50.0, 0.0)
+    source = constant_actuation(builder, plant, wheels)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    rng = np.random.default_rng(11)
+    spread = []
+    for _ in range(4):
+        zeta = ZETA0 + np.r_[rng.uniform(-2, 2, 5), rng.uniform(-0.8, 0.8, 7)]
+        plant.SetPositions(plant_context, zeta)
+        plant.SetVelocities(plant_context, model.zeta_dot(zeta, rng.normal(size=9)))
+        source.get_mutable_source_value(source.GetMyMutableContextFromRoot(context)).set_value(
+            rng.uniform(-1, 1, 9) * np.array(PARAMS.effort_limits))
+        N = support.GetOutputPort("support_forces").Eval(support.GetMyContextFromRoot(context))
+        np.testing.assert_allclose(N, newton_euler_support_forces(plant, plant_context),
+                                   atol=1e-8 * 600.0)
+        a_Cm = plant.CalcCenterOfMassTranslationalAccelerationInWorld(plant_context)
+        mass = plant.CalcTotalMass(plant_context)
+        assert N.sum() == pytest.approx(mass * (9.81 + a_Cm[2]), rel=1e-9)
+        spread.append(abs(N - QuasiStaticSupport(model)(zeta)[0]).max())
+    assert max(spread) > 20.0  # the dynamic load is far from the static one
