@@ -111,7 +111,8 @@ def AddEgpmRanncChain(builder, config, plant, kinematics, measured, trajectory, 
         selector_name: name of the q̇ selector (a MatrixGain).
         roles: the diagram's roles (diagrams.builders.roles); their optional outputs
             the systems have are logged.
-        block_sizes: EGPM's null directions m_si per objective (default one each).
+        block_sizes: the null directions m_si of each objective (Σ = n − m;
+            default: one each).
     Returns:
         a TaskSpaceChain (logged: each role's optional outputs, x_E, x_Ed, q̇_s).
     """

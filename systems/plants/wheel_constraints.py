@@ -231,7 +231,9 @@ class WheelConstraints(LeafSystem):
         - constraint_residual
         - ground_wrench
 
-    ``plant_state`` is [ζ; ζ̇] (16); ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3]
+    Sizes are the plant's: n = nζ = nv, the planar base and the two wheels
+    first (the reference robot: 8; the Panda on the platform, systems.plants
+    .mobile_arm: 12). ``plant_state`` is [ζ; ζ̇] (16); ``actuation`` τ = [τ_L, τ_R, τ_1, τ_2, τ_3]
     (N m), the plant's actuation input. ``constraint_force`` is Āᵀλ (8, N or
     N m, for the plant's applied-generalized-force input), ``multipliers`` λ =
     [λ_lat, λ_L, λ_R] (N), ``constraint_residual`` A(ξ) ξ̇ (3, m/s),
@@ -254,9 +256,10 @@ class WheelConstraints(LeafSystem):
         if not (np.isfinite(drift_rate) and drift_rate >= 0):
             raise ValueError(f"drift_rate must be non-negative, got {drift_rate}")
         n = plant.num_velocities()
-        if n != NUM_POSITIONS or plant.num_positions() != NUM_POSITIONS:
-            raise ValueError(f"the plant must have ζ ∈ R^{NUM_POSITIONS}, got "
-                             f"{plant.num_positions()} positions")
+        if n != plant.num_positions() or n < NUM_POSITIONS - 3:
+            raise ValueError(f"the plant must have ζ = ζ̇'s layout, the base and wheels first "
+                             f"(≥ {NUM_POSITIONS - 3} entries), got "
+                             f"{plant.num_positions()} positions and {n} velocities")
         nu = plant.num_actuators()
         tree = TreeModel(plant)
         base = plant.GetJointByName(BASE_JOINT_NAME)
