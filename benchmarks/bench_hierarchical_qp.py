@@ -34,7 +34,7 @@ def record(name, duration):
     """(steps: list of lists of QPs (H, f, A, upper, lower), µs per step of
     the whole controller update, µs per step in DAQP) along a run."""
     steps, solve_time, update_times = [], [0.0], []
-    original_solve, original_update = hqp_module.daqp.solve, HierarchicalQpController._update
+    original_solve, original_update = hqp_module.daqp.solve, HierarchicalQpController._step
 
     def solve(H, f, A, upper, lower, sense=None, **settings):
         steps[-1].append((H.copy(), f.copy(), A.copy(), upper.copy(), lower.copy()))
@@ -52,11 +52,11 @@ def record(name, duration):
 
     scenario_id, scenario = load_scenario(name, {k: v.schema for k, v in KINDS.items()})
     scenario = with_duration(scenario, duration)
-    hqp_module.daqp.solve, HierarchicalQpController._update = solve, update
+    hqp_module.daqp.solve, HierarchicalQpController._step = solve, update
     try:
         simulate(KINDS[scenario.kind].build(scenario), scenario_id, quiet=True)
     finally:
-        hqp_module.daqp.solve, HierarchicalQpController._update = original_solve, original_update
+        hqp_module.daqp.solve, HierarchicalQpController._step = original_solve, original_update
     k = len(steps)
     return steps, 1e6 * float(np.median(update_times)), 1e6 * solve_time[0] / k
 
