@@ -14,7 +14,6 @@ scenario that is not shipped (or whose robot package is absent) is left out.
 
 import argparse
 import statistics
-import time
 
 import numpy as np
 
@@ -46,26 +45,6 @@ ROBOTS = (
 )
 
 
-class TimedCalc(Timed):
-    """Records every call of cls._calc_resolution (the multi-priority resolver's output)."""
-
-    def __init__(self, cls):
-        self.cls, self.samples, self._original = cls, [], cls._calc_resolution
-
-    def __enter__(self):
-        original, samples = self._original, self.samples
-
-        def timed(system, *args, **kwargs):
-            start = time.perf_counter()
-            original(system, *args, **kwargs)
-            samples.append(time.perf_counter() - start)
-        self.cls._calc_resolution = timed
-        return self
-
-    def __exit__(self, *exc):
-        self.cls._calc_resolution = self._original
-
-
 def run(name, duration):
     scenario_id, scenario = load_scenario(name, SCHEMAS)
     return simulate(build(with_duration(scenario, duration)), scenario_id, quiet=True)
@@ -75,7 +54,7 @@ def step_times(name, duration):
     """(control-step times in s, the run's meta)."""
     with Timed(EgpmResolver) as egpm, Timed(AdaptiveNeuralController) as rannc, \
             Timed(DlsGpmController) as dls, Timed(MultiPriorityController) as mp, \
-            TimedCalc(MultiPriorityResolver) as resolver, \
+            Timed(MultiPriorityResolver, "_calc_resolution") as resolver, \
             Timed(HierarchicalQpController) as hqp:
         _, meta = run(name, duration)
     if hqp.samples:

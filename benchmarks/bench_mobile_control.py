@@ -32,10 +32,11 @@ SCENARIOS = ["mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned", "mm_egpm_fuzzy_nn"
 
 
 class Timed:
-    """Records the duration of every call of cls._update while active."""
+    """Records the duration of every call of cls.<method> (default _update) while active."""
 
-    def __init__(self, cls):
-        self.cls, self.samples, self._original = cls, [], cls._update
+    def __init__(self, cls, method="_update"):
+        self.cls, self.method, self.samples = cls, method, []
+        self._original = getattr(cls, method)
 
     def __enter__(self):
         original, samples = self._original, self.samples
@@ -44,11 +45,11 @@ class Timed:
             start = time.perf_counter()
             original(system, *args, **kwargs)
             samples.append(time.perf_counter() - start)
-        self.cls._update = timed
+        setattr(self.cls, self.method, timed)
         return self
 
     def __exit__(self, *exc):
-        self.cls._update = self._original
+        setattr(self.cls, self.method, self._original)
 
 
 def run(name, duration, simulator_config=None, num_hidden=None):

@@ -25,9 +25,9 @@ from diagrams.builders.roles import (MOBILE_MULTIPRIORITY_ROLES, PLANAR_DLS_GPM_
                                      PLANAR_HIERARCHICAL_QP_ROLES, PLANAR_TASK_SPACE_ROLES,
                                      present_outputs)
 from diagrams.builders.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain,
-                                                 AddGivenOrNamed, AddHierarchicalQpController,
-                                                 AddObjectives, CheckGivenSystems,
-                                                 adaptation_step_port)
+                                                 AddFixedArmLogs, AddGivenOrNamed,
+                                                 AddHierarchicalQpController, AddObjectives,
+                                                 CheckGivenSystems)
 from diagrams.builders.uncertainty import AppliedActuation, MeasuredState
 from diagrams.builders.visualization import DESIRED_COLOR, PathTrail, add_meshcat, draw_path
 from diagrams.configs.arm_task_space import ArmTaskSpaceScenario
@@ -36,9 +36,7 @@ from diagrams.configs.mobile_control import DlsGpm, Rannc
 from diagrams.configs.multipriority import MultiPriority
 from diagrams.loading.scenario_edits import check_scenario
 from diagrams.loading.scenario_io import ScenarioError
-from diagrams.running.logs import LogPorts
-from diagrams.running.metrics import StepLogs
-from diagrams.running.monitors import LoopMarginCheck, MakeSingularityCheck, MonitorStepPorts
+from diagrams.running.monitors import LoopMarginCheck
 from diagrams.running.simulate import BuiltDiagram, ExportOutputs
 from systems.controllers.multipriority_controller import MultiPriorityController
 from systems.models.base_parameter_regressor import MakeArmRegressor
@@ -211,23 +209,8 @@ def BuildArmTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolve
     builder.Connect(AppliedActuation(builder, actuation, scenario.model_error, h),
                     plant.get_actuation_input_port())
 
-    logged = {"state": plant.get_state_output_port(), "tau": actuation,
-              "task_error": errors.GetOutputPort("position_error"),
-              "task_velocity_error": errors.GetOutputPort("velocity_error"),
-              "end_effector": errors.GetOutputPort("end_effector_position"),
-              "x_d": trajectory.GetOutputPort("x_d"),
-              "objectives": objectives.GetOutputPort("objectives"),
-              "safety_margins": objectives.GetOutputPort("safety_margins"), **logged}
-    if scenario.singularity_threshold > 0.0:
-        checks.append(MakeSingularityCheck(plant, lambda q: model.kinematics(q)[1],
-                                           scenario.singularity_threshold,
-                                           "end-effector position", scenario.log_period))
-    loggers = LogPorts(builder, logged, scenario.log_period, "log")
-    step_loggers = StepLogs(builder, {
-        "state": plant.get_state_output_port(),
-        "x_d": (trajectory.GetOutputPort("references"), 0, TASK_DIM), "tau": actuation,
-        "objectives": objectives.GetOutputPort("objectives"),
-        **MonitorStepPorts(plant, checks), **adaptation_step_port(controller)}, h)
+    loggers, step_loggers = AddFixedArmLogs(builder, scenario, plant, model, errors, trajectory,
+                                            objectives, controller, logged, checks, TASK_DIM)
     visualizer = None
     if meshcat is not None:
         visualizer = add_meshcat(builder, scene_graph, meshcat)

@@ -25,18 +25,15 @@ from diagrams.builders.planar import AddPlanarPlant
 from diagrams.builders.roles import (PLANAR_DLS_GPM_ROLES, PLANAR_HIERARCHICAL_QP_ROLES,
                                      PLANAR_TASK_SPACE_ROLES)
 from diagrams.builders.task_space_wiring import (AddDlsGpmController, AddEgpmRanncChain,
-                                                 AddGivenOrNamed, AddHierarchicalQpController,
-                                                 AddObjectives, CheckGivenSystems,
-                                                 adaptation_step_port)
+                                                 AddFixedArmLogs, AddGivenOrNamed,
+                                                 AddHierarchicalQpController, AddObjectives,
+                                                 CheckGivenSystems)
 from diagrams.builders.uncertainty import AppliedActuation, MeasuredState
 from diagrams.configs.hierarchical_qp import HierarchicalQp
 from diagrams.configs.mobile_control import DlsGpm, Rannc
 from diagrams.configs.planar_task_space import PlanarTaskSpaceScenario
 from diagrams.loading.scenario_edits import check_scenario
 from diagrams.loading.scenario_io import ScenarioError
-from diagrams.running.logs import LogPorts
-from diagrams.running.metrics import StepLogs
-from diagrams.running.monitors import MakeSingularityCheck, MonitorStepPorts
 from diagrams.running.simulate import BuiltDiagram, ExportOutputs
 from systems.models.planar_arm_model import TASK_DIM, PlanarArmModel
 from systems.objectives.objective_specs import ObjectiveModel, build_objectives
@@ -144,24 +141,8 @@ def BuildPlanarTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, reso
     builder.Connect(AppliedActuation(builder, actuation, scenario.model_error, h),
                     plant.get_actuation_input_port())
 
-    logged = {"state": plant.get_state_output_port(), "tau": actuation,
-              "task_error": errors.GetOutputPort("position_error"),
-              "task_velocity_error": errors.GetOutputPort("velocity_error"),
-              "end_effector": errors.GetOutputPort("end_effector_position"),
-              "x_d": trajectory.GetOutputPort("x_d"),
-              "objectives": objectives.GetOutputPort("objectives"),
-              "safety_margins": objectives.GetOutputPort("safety_margins"), **logged}
-    if scenario.singularity_threshold > 0.0:
-        checks.append(MakeSingularityCheck(plant, lambda q: model.kinematics(q)[1],
-                                           scenario.singularity_threshold,
-                                           "end-effector position", scenario.log_period))
-    loggers = LogPorts(builder, logged, scenario.log_period, "log")
-    # The position error from the logged state and x_d (as on the mobile robot).
-    step_loggers = StepLogs(builder, {
-        "state": plant.get_state_output_port(),
-        "x_d": (trajectory.GetOutputPort("references"), 0, TASK_DIM), "tau": actuation,
-        "objectives": objectives.GetOutputPort("objectives"),
-        **MonitorStepPorts(plant, checks), **adaptation_step_port(controller)}, h)
+    loggers, step_loggers = AddFixedArmLogs(builder, scenario, plant, model, errors, trajectory,
+                                            objectives, controller, logged, checks, TASK_DIM)
     ExportOutputs(builder, {"plant_state": plant.get_state_output_port(),
                             "actuation": actuation}, export)
     diagram = builder.Build()

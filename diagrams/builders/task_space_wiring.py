@@ -19,7 +19,10 @@ import typing
 import numpy as np
 from pydrake.systems.primitives import MatrixGain
 
-from diagrams.running.monitors import LoopMarginCheck
+from diagrams.running.logs import LogPorts
+from diagrams.running.metrics import StepLogs
+from diagrams.running.monitors import (LoopMarginCheck, MakeSingularityCheck,
+                                       MonitorStepPorts)
 from diagrams.builders.roles import RoleError, check_role, present_outputs
 from diagrams.loading.scenario_io import ScenarioError
 from systems.controllers.adaptive_neural_controller import AdaptiveNeuralController, effective_gains
@@ -249,3 +252,33 @@ def AddHierarchicalQpController(builder, config, model, measured, trajectory, ob
             controller.GetOutputPort("predicted_support_forces")
             if controller.HasOutputPort("predicted_support_forces") else None)))
     return TaskSpaceChain(controller, present_outputs(roles["controller"], controller), checks)
+
+
+def AddFixedArmLogs(builder, scenario, plant, model, errors, trajectory, objectives,
+                    controller, logged, checks, task_dim):
+    """The loggers of a fixed-base arm's task-space diagram (the planar arm,
+    a URDF arm): the state, τ, the task errors, x_d, the objectives and
+    `logged` (the chain's ports) every log period; the state, x_d, τ, the
+    objectives, the checks' signals and RANNC's adaptation gain every control
+    step (the position error comes from the state and x_d). With the
+    scenario's singularity_threshold > 0 a singularity check of the main task
+    is appended to `checks` first. Returns (loggers, step_loggers)."""
+    state, actuation = plant.get_state_output_port(), controller.GetOutputPort("actuation")
+    logged = {"state": state, "tau": actuation,
+              "task_error": errors.GetOutputPort("position_error"),
+              "task_velocity_error": errors.GetOutputPort("velocity_error"),
+              "end_effector": errors.GetOutputPort("end_effector_position"),
+              "x_d": trajectory.GetOutputPort("x_d"),
+              "objectives": objectives.GetOutputPort("objectives"),
+              "safety_margins": objectives.GetOutputPort("safety_margins"), **logged}
+    if scenario.singularity_threshold > 0.0:
+        checks.append(MakeSingularityCheck(plant, lambda q: model.kinematics(q)[1],
+                                           scenario.singularity_threshold,
+                                           "end-effector position", scenario.log_period))
+    loggers = LogPorts(builder, logged, scenario.log_period, "log")
+    step_loggers = StepLogs(builder, {
+        "state": state, "x_d": (trajectory.GetOutputPort("references"), 0, task_dim),
+        "tau": actuation, "objectives": objectives.GetOutputPort("objectives"),
+        **MonitorStepPorts(plant, checks), **adaptation_step_port(controller)},
+        scenario.control_period)
+    return loggers, step_loggers
