@@ -41,7 +41,7 @@ ROBOTS = (
                                "mm_egpm_fuzzy_nn_learning", "mm_dls_gpm_tuned", "mm_hqp")),
     ("UR5", 6, tuple(f"ur5_{m}" for m in METHODS)),
     ("Franka Panda", 7, tuple(f"panda_{m}" for m in METHODS)),
-    ("Panda on the platform", 9, tuple(f"mm_panda_{m}" for m in METHODS)),
+    ("Panda on the platform", 9, tuple(f"mm_panda_{m}" for m in METHODS)),  # ζ ∈ R¹²
 )
 
 

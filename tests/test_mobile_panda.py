@@ -28,7 +28,8 @@ ZETA0 = np.r_[np.zeros(5), PANDA_READY]
 # model-based methods track within millimetres; RANNC (no model) sags at first
 # (9.4 cm at 0.3 s, then about 2 cm once its integral holds the arm).
 SCENARIOS = {"mm_panda_egpm_fuzzy_nn": 0.12, "mm_panda_dls_gpm": 0.01,
-             "mm_panda_multipriority_nonlinear": 0.01, "mm_panda_multipriority_adaptive": 0.02}
+             "mm_panda_multipriority_nonlinear": 0.01, "mm_panda_multipriority_adaptive": 0.02,
+             "mm_panda_hqp": 0.01}
 
 
 @pytest.fixture(scope="module")
@@ -166,7 +167,7 @@ def test_each_method_runs_on_the_panda(name, error_bound, tmp_path):
                                QuasiStaticSupport(MobileArmModel(scenario.robot.parameters()))(
                                    np.asarray(scenario.robot.initial_positions()))[0], rtol=1e-9)
     lift = arrays["support_forces"][0].sum() / arrays["total_weight"][0]
-    if name in ("mm_panda_dls_gpm", "mm_panda_multipriority_nonlinear"):
+    if name in ("mm_panda_dls_gpm", "mm_panda_multipriority_nonlinear", "mm_panda_hqp"):
         assert lift == pytest.approx(1.0, abs=0.05)  # the exact model holds the arm up
     else:  # â(0) = 0.5 a, or RANNC without a model: the arm starts to fall
         assert lift < 0.95

@@ -280,20 +280,23 @@ def _mobile_section(results):
 
 
 # The swap matrix: each method (resolver + controller) on each robot, by scenario id.
-ROBOTS = ("planar 4-DOF arm", "mobile manipulator", "Franka Panda (URDF)", "UR5 (URDF)")
+ROBOTS = ("planar 4-DOF arm", "mobile manipulator", "Franka Panda (URDF)", "UR5 (URDF)",
+          "Panda on the platform (URDF)")
 SWAP_MATRIX = (
     ("multi-priority resolver + Theorem 1 (nonlinear, exact model)",
      ("planar_nonlinear", "mm_multipriority_nonlinear", "panda_multipriority_nonlinear",
-      "ur5_multipriority_nonlinear")),
+      "ur5_multipriority_nonlinear", "mm_panda_multipriority_nonlinear")),
     ("multi-priority resolver + Theorem 2 (adaptive)",
      ("planar_adaptive", "mm_multipriority_adaptive", "panda_multipriority_adaptive",
-      "ur5_multipriority_adaptive")),
+      "ur5_multipriority_adaptive", "mm_panda_multipriority_adaptive")),
     ("EGPM + fuzzy planner + RANNC", ("planar_egpm_fuzzy_nn", "mm_egpm_fuzzy_nn_learning",
-                                      "panda_egpm_fuzzy_nn", "ur5_egpm_fuzzy_nn")),
+                                      "panda_egpm_fuzzy_nn", "ur5_egpm_fuzzy_nn",
+                                      "mm_panda_egpm_fuzzy_nn")),
     ("DLS-GPM baseline (exact model; on the mobile robot with our K_N and α)",
-     ("planar_dls_gpm", "mm_dls_gpm_tuned", "panda_dls_gpm", "ur5_dls_gpm")),
+     ("planar_dls_gpm", "mm_dls_gpm_tuned", "panda_dls_gpm", "ur5_dls_gpm",
+      "mm_panda_dls_gpm")),
     ("hierarchical QP (DAQP; exact model; on the mobile robot N_i ≥ 20 N hard)",
-     ("planar_hqp", "mm_hqp", "panda_hqp", "ur5_hqp")),
+     ("planar_hqp", "mm_hqp", "panda_hqp", "ur5_hqp", "mm_panda_hqp")),
 )
 
 
