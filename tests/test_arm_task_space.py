@@ -145,3 +145,23 @@ def test_the_obstacle_objective_needs_obstacles():
         dc.replace(scenario, objectives=[ObstacleDistanceSpec()],
                    controller=dc.replace(scenario.controller,
                                          objective="obstacle_distance")).validate()
+
+
+def test_a_joint_angle_task_below_the_end_effector_reaches_its_target():
+    """panda_multipriority_joint_angle: the elbow row ẇ = Λ (w_d − w) takes q4
+    from −2.356 towards −1.9 rad (first order, Λ = 1 1/s, damped) while the
+    end effector, the higher task, keeps tracking."""
+    arrays, meta = run("panda_multipriority_joint_angle", 2.0)
+    assert meta["completed"]
+    q4 = arrays["q"][:, 3]
+    assert abs(q4[-1] + 1.9) < 0.25 * abs(q4[0] + 1.9)
+    assert np.linalg.norm(arrays["task_error"][-1]) < 1e-3
+
+
+def test_a_joint_angle_task_needs_the_multipriority_rows():
+    from systems.objectives.objective_specs import JointAngleSpec
+    _, scenario = load_scenario("panda_dls_gpm", SCHEMAS)
+    with pytest.raises(ScenarioError, match=r"'objectives\[1\]': !JointAngleSpec"):
+        dc.replace(scenario, objectives=[scenario.objectives[0], JointAngleSpec(joint=4)],
+                   controller=dc.replace(scenario.controller,
+                                         objective="manipulability")).validate()

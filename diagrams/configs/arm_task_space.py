@@ -29,7 +29,7 @@ from systems.primitives.small_linalg import smallest_singular_value
 from systems.trajectories.end_effector_trajectory import EndEffectorPath
 
 # The objectives a fixed arm provides (no support forces: no tip_over).
-ARM_OBJECTIVES = ("manipulability", "joint_limits", "obstacle_distance")
+ARM_OBJECTIVES = ("manipulability", "joint_limits", "obstacle_distance", "joint_angle")
 
 
 def _arm_path():
@@ -139,6 +139,14 @@ class ArmTaskSpaceScenario(Scenario):
             raise ScenarioError("field 'obstacles' must list at least one point (x, y, z) for "
                                 "!ObstacleDistanceSpec")
         g = self.controller
+        for k, spec in enumerate(specs):
+            if spec.name == "joint_angle" and not isinstance(g, MultiPriority):
+                raise ScenarioError(f"field 'objectives[{k}]': !JointAngleSpec is a task with a "
+                                    f"target, a row of !MultiPriority only (the other "
+                                    f"controllers raise their objectives)")
+            if spec.name == "joint_angle" and spec.joint > n:
+                raise ScenarioError(f"field 'objectives[{k}].joint' must be one of the {n} "
+                                    f"controlled joints (1..{n}), got {spec.joint}")
         if isinstance(g, MultiPriority):
             g.validate("controller", len(specs), num_reduced=n)
             g.check_rows("controller", [spec.name for spec in specs])

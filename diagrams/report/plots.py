@@ -44,7 +44,7 @@ FIGURE_CONTENTS = {
 }
 # Units of the secondary objectives on the plots ("-": dimensionless).
 OBJECTIVE_UNITS = {"manipulability": "m$^3$", "tip_over": "N$^2$", "joint_limits": "-",
-                   "obstacle_distance": "m"}
+                   "obstacle_distance": "m", "joint_angle": "rad"}
 SADEGHIAN, LIU = "Sadeghian & Keshmiri", "Liu & Li (IROS 2006)"
 _PROPOSED = {"locus": "Fig. 4(a)", "position_error": "Fig. 4(c)",
              "velocity_error": "Fig. 4(e)", "objectives": "Fig. 5(a), (c)",

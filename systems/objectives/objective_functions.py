@@ -5,7 +5,9 @@
 - ``joint_limits``: −(1/2k) Σ_i ((q_i − q̄_i)/(q_iM − q_im))² over k given joints,
   q̄ the middle of the range;
 - ``obstacle_distance``: min_{i,j} ||x_ci − x_oj|| between critical points on the
-  robot and point obstacles.
+  robot and point obstacles;
+- ``joint_angle``: w = q_j, a joint-angle task for the multi-priority resolver's
+  rows (with a target; not maximised).
 
 "Gradient with respect to the reduced coordinates q" means the row g with
 ẇ = g q̇ for the reduced speeds q̇ (for a nonholonomic base q is not a set of
@@ -247,6 +249,26 @@ class JointLimits(Objective):
         half = 0.5 * (self._upper - self._lower)
         return float(np.clip(1.0 - np.max(np.abs(q - 0.5 * (self._lower + self._upper)) / half),
                              0.0, 1.0))
+
+
+class JointAngle(Objective):
+    """A joint-angle task w = q_j (rad) as an objective row: the joint at
+    ζ[position_index], its reduced speed q̇[reduced_index], gradient e_j. It
+    is a task with a target (the multi-priority resolver's row
+    ẇ_c = Λ (w_d − w)), not a quantity to raise: its margin is always 1."""
+
+    name = "joint_angle"
+    needs_support_forces = False
+
+    def __init__(self, position_index, reduced_index, num_reduced):
+        self._pos, self._gradient = int(position_index), np.zeros(int(num_reduced))
+        self._gradient[int(reduced_index)] = 1.0
+
+    def __call__(self, zeta, support_forces=None):
+        return float(np.asarray(zeta)[self._pos]), self._gradient.copy()
+
+    def margin(self, zeta, w, support_forces=None):
+        return 1.0
 
 
 class ObstacleDistance(Objective):

@@ -16,8 +16,8 @@ import dataclasses as dc
 import typing
 from typing import Callable, ClassVar, Optional
 
-from systems.objectives.objective_functions import (JointLimits, Manipulability, ObstacleDistance,
-                                                    TipOver)
+from systems.objectives.objective_functions import (JointAngle, JointLimits, Manipulability,
+                                                    ObstacleDistance, TipOver)
 from systems.objectives.secondary_objectives import ObjectiveSet
 
 
@@ -57,10 +57,21 @@ class ObstacleDistanceSpec:
     d_safe: float = 0.1
 
 
+@dc.dataclass
+class JointAngleSpec:
+    """A joint-angle task w = q_joint (JointAngle) in a scenario: a row of the
+    multi-priority resolver, towards its objective_rows target (rad)."""
+
+    name: ClassVar[str] = "joint_angle"
+    # The joint, 1-based among the robot's joints of the joint-limit objective
+    # (on a URDF arm: the controlled joints, in the plant's order).
+    joint: int = 1
+
+
 # One entry of a scenario's list of secondary objectives: a spec, whose fields
 # are the keyword parameters of its factory OBJECTIVES[spec.name].
 ObjectiveSpec = typing.Union[ManipulabilitySpec, TipOverSpec, JointLimitsSpec,
-                             ObstacleDistanceSpec]
+                             ObstacleDistanceSpec, JointAngleSpec]
 # name → spec class.
 OBJECTIVE_SPECS = {spec.name: spec for spec in typing.get_args(ObjectiveSpec)}
 
@@ -116,12 +127,22 @@ def _make_obstacle_distance(model, d_safe):
     return ObstacleDistance(model.critical_points, model.obstacles, d_safe)
 
 
+def _make_joint_angle(model, joint):
+    k = len(model.joint_position_indices)
+    if not 1 <= joint <= k:
+        raise ValueError(f"objective 'joint_angle': joint {joint} is not one of the robot's "
+                         f"joints 1..{k}")
+    return JointAngle(model.joint_position_indices[joint - 1],
+                      model.joint_reduced_indices[joint - 1], model.num_reduced)
+
+
 # name → factory(model, **parameters), the parameters the fields of OBJECTIVE_SPECS[name].
 OBJECTIVES = {
     "manipulability": _make_manipulability,
     "tip_over": _make_tip_over,
     "joint_limits": _make_joint_limits,
     "obstacle_distance": _make_obstacle_distance,
+    "joint_angle": _make_joint_angle,
 }
 
 
