@@ -307,8 +307,8 @@ EXTRA_TASK = "  - kind: joint_angle\n    index: 2\n    gain: [4.0]\n    referenc
      "field 'controller.seed' must be non-negative"),
     (changed("mm_egpm_fuzzy_nn", "- !TipOverSpec {}", "- [1, 2]"),
      "field 'objectives[1]' must be one of !ManipulabilitySpec, !TipOverSpec, "
-     "!JointLimitsSpec, !ObstacleDistanceSpec (a tagged mapping, e.g. !ManipulabilitySpec "
-     "{}), got a list"),
+     "!JointLimitsSpec, !ObstacleDistanceSpec, !JointAngleSpec (a tagged mapping, e.g. "
+     "!ManipulabilitySpec {}), got a list"),
     # What a build refused, checked at load (issue 29 item 1).
     (changed("mm_egpm_fuzzy_nn", "- !TipOverSpec {}", "- !ManipulabilitySpec {w1_safe: 0.2}"),
      "field 'objectives[1]' repeats objectives[0] (manipulability); the objectives' names "

@@ -190,7 +190,8 @@ def test_registry_builds_in_scenario_order():
     np.testing.assert_array_equal(G[1], np.arange(5.0))
     assert u[1] == tip_over_margin(N)
     assert u[2] == singularity_margin(w[2], 0.2)
-    assert set(OBJECTIVES) == {"manipulability", "tip_over", "joint_limits", "obstacle_distance"}
+    assert set(OBJECTIVES) == {"manipulability", "tip_over", "joint_limits", "obstacle_distance",
+                               "joint_angle"}
 
 
 def test_each_spec_has_its_factorys_parameters():
