@@ -24,9 +24,12 @@ class MobileRobot:
     `arm`) for the builders.
 
     Attributes:
-        params; num_positions nζ; num_reduced n = nζ − 3; arm_positions (the
-        arm's indices in ζ, 5…nζ−1); reduced_speeds (q̇'s indices in ζ̇,
-        3…nζ−1); reference (True for the reference robot: the closed forms).
+        params: the MobileManipulatorParameters.
+        num_positions: nζ.
+        num_reduced: n = nζ − 3.
+        arm_positions: the arm's indices in ζ, 5…nζ−1.
+        reduced_speeds: q̇'s indices in ζ̇, 3…nζ−1.
+        reference: True for the reference robot (the closed forms).
     """
 
     def __init__(self, params):

@@ -38,7 +38,7 @@ TASK_DIM = 3
 
 @njit(cache=True)
 def jacobian_derivatives_from_spatial(J_spatial):
-    """dJ (n, 3, n), dJ[k][:, j] = ∂v_j/∂q_k = ω_min(j,k) × v_max(j,k), from
+    """dJ (n, 3, n), dJ[k, :, j] = ∂v_j/∂q_k = ω_min(j,k) × v_max(j,k), from
     the spatial Jacobian [ω; v] (6×n) of a point (module doc)."""
     n = J_spatial.shape[1]
     dJ = np.empty((n, 3, n))
