@@ -75,8 +75,9 @@ def AddArmPlant(builder, scenario, with_scene_graph=False):
     else:
         plant = builder.AddSystem(MultibodyPlant(time_step=0.0))
     try:
-        AddUrdfArm(plant, scenario.robot.description(),
-                   model_error=scenario.model_error.plant_error(plant_links(scenario)))
+        # The model error's scale factors: one per controlled joint's child link.
+        AddUrdfArm(plant, scenario.robot.description(), model_error=scenario.model_error
+                   .plant_error(scenario.arm()[0].num_positions()))
     except RobotDataError as e:
         raise ScenarioError(f"field '{e.field}' {e.detail}") from None
     plant.set_name(f"{scenario.robot.urdf.rsplit('/', 1)[-1].removesuffix('.urdf')}_arm")
@@ -84,15 +85,10 @@ def AddArmPlant(builder, scenario, with_scene_graph=False):
     return plant, scene_graph
 
 
-def plant_links(scenario):
-    """n, the links the model error's scale factors refer to (one per controlled joint)."""
-    return scenario.arm()[0].num_positions()
-
-
 def _add_multipriority(builder, scenario, model, objective_set, measured, trajectory):
     """Seed 001's resolver (the end effector, then one damped row per
     objective) and Theorem 1 or 2 with the arm's tree regressor in base
-    parameters; returns (controller, logged ports, info, check)."""
+    parameters; returns (controller, logged ports, info for the results)."""
     g, n, h = scenario.controller, model.num_reduced, scenario.control_period
     rows = [g.objective_rows[name] for name in objective_set.names]
     references = AddTaskReferences(builder, trajectory, [row.target for row in rows])
@@ -130,9 +126,10 @@ def BuildArmTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolve
         scenario: an ArmTaskSpaceScenario (checked here as a file is: ScenarioError).
         meshcat: a pydrake Meshcat to show the run in (the URDF's meshes), or None.
         trajectory, resolver, planner, controller, objectives: systems used
-            instead of the scenario's (!Rannc and !DlsGpm), with the ports of
-            their roles in diagrams.builders.roles (PLANAR_TASK_SPACE_ROLES,
-            PLANAR_DLS_GPM_ROLES), sizes by role_sizes.
+            instead of the scenario's (!Rannc, !DlsGpm, !HierarchicalQp; with
+            !MultiPriority, the objectives and trajectory only), with the ports
+            of their roles in diagrams.builders.roles (CONTROLLER_ROLES), sizes
+            by role_sizes.
         export: as BuildPlanarDiagram's.
     Returns:
         a diagrams.running.simulate.BuiltDiagram.
@@ -141,8 +138,8 @@ def BuildArmTaskSpaceDiagram(scenario, meshcat=None, *, trajectory=None, resolve
     g = scenario.controller
     roles = CONTROLLER_ROLES[g.name]
     if isinstance(g, MultiPriority) and (resolver or planner or controller):
-        raise ScenarioError("kind 'arm_task_space': systems of one's own are not supported "
-                            "with controller !MultiPriority yet")
+        raise ScenarioError("kind 'arm_task_space': a resolver or controller of one's own is "
+                            "not supported with controller !MultiPriority yet")
     CheckGivenSystems({"trajectory": trajectory, "resolver": resolver, "planner": planner,
                        "controller": controller, "objectives": objectives}, roles,
                       lambda: role_sizes(scenario), g.name)
