@@ -356,15 +356,15 @@ def _plot_objective_rows(arrays, meta, out_dir, stem):
     return [save_figure(fig, Path(out_dir) / f"{stem}_objective_rows.png")]
 
 
-def plot_planar_task_space(arrays, meta, out_dir, stem):
-    """Seed 000's methods on the planar arm: tip-position error, joint
-    torques, the secondary objectives and the arm with its tip paths."""
-    out_dir = Path(out_dir)
+def _plot_task_space_run(arrays, meta, out_dir, stem, components, ylabel, units):
+    """The task-space runs' first figures (paths): the main task's error
+    components (e.g. "xyz", labelled ylabel), the joint torques and
+    the secondary objectives (units by name)."""
     t, paths = arrays["t"], []
     fig, ax = plt.subplots(figsize=(6, 3.2))
-    for i, axis in enumerate("xy"):
+    for i, axis in enumerate(components):
         ax.plot(t, arrays["task_error"][:, i], label=f"$e_{axis}$")
-    ax.set(xlabel="t (s)", ylabel="tip-position error (m)", title=f"{stem}: main task")
+    ax.set(xlabel="t (s)", ylabel=ylabel, title=f"{stem}: main task")
     ax.legend(), ax.grid(alpha=0.3)
     mark_events(ax, meta)
     paths.append(save_figure(fig, out_dir / f"{stem}_main_task_error.png"))
@@ -372,7 +372,6 @@ def plot_planar_task_space(arrays, meta, out_dir, stem):
     paths.append(_plot_joint_torques(arrays, out_dir, stem))
 
     names = meta["info"]["objective_names"]
-    units = {**OBJECTIVE_UNITS, "manipulability": "m$^2$"}  # J is 2 × n on the plane
     fig, axes = plt.subplots(len(names), 1, figsize=(6.5, 2.4 * len(names)), sharex=True,
                              squeeze=False)
     for ax, name in zip(axes[:, 0], names):
@@ -383,34 +382,25 @@ def plot_planar_task_space(arrays, meta, out_dir, stem):
     axes[-1, 0].set(xlabel="t (s)")
     axes[0, 0].set(title=f"{stem}: secondary objectives")
     paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
-    paths.append(_plot_planar_arm(arrays, out_dir, stem))
     return paths
+
+
+def plot_planar_task_space(arrays, meta, out_dir, stem):
+    """Seed 000's methods on the planar arm: tip-position error, joint
+    torques, the secondary objectives and the arm with its tip paths."""
+    out_dir = Path(out_dir)
+    units = {**OBJECTIVE_UNITS, "manipulability": "m$^2$"}  # J is 2 × n on the plane
+    paths = _plot_task_space_run(arrays, meta, out_dir, stem, "xy", "tip-position error (m)",
+                                 units)
+    return paths + [_plot_planar_arm(arrays, out_dir, stem)]
 
 
 def plot_arm_task_space(arrays, meta, out_dir, stem):
     """A URDF arm's task-space run: end-effector error (x, y, z), joint
     torques, the secondary objectives and the path in the world's y–z plane."""
     out_dir = Path(out_dir)
-    t, paths = arrays["t"], []
-    fig, ax = plt.subplots(figsize=(6, 3.2))
-    for i, axis in enumerate("xyz"):
-        ax.plot(t, arrays["task_error"][:, i], label=f"$e_{axis}$")
-    ax.set(xlabel="t (s)", ylabel="end-effector error (m)", title=f"{stem}: main task")
-    ax.legend(), ax.grid(alpha=0.3)
-    mark_events(ax, meta)
-    paths.append(save_figure(fig, out_dir / f"{stem}_main_task_error.png"))
-    paths.append(_plot_joint_torques(arrays, out_dir, stem))
-    names = meta["info"]["objective_names"]
-    fig, axes = plt.subplots(len(names), 1, figsize=(6.5, 2.4 * len(names)), sharex=True,
-                             squeeze=False)
-    for ax, name in zip(axes[:, 0], names):
-        ax.plot(t, objective_column(arrays, meta, name))
-        ax.set(ylabel=f"{name.replace('_', ' ')} ({OBJECTIVE_UNITS.get(name, '-')})")
-        ax.grid(alpha=0.3)
-        mark_events(ax, meta)
-    axes[-1, 0].set(xlabel="t (s)")
-    axes[0, 0].set(title=f"{stem}: secondary objectives")
-    paths.append(save_figure(fig, out_dir / f"{stem}_objectives.png"))
+    paths = _plot_task_space_run(arrays, meta, out_dir, stem, "xyz", "end-effector error (m)",
+                                 OBJECTIVE_UNITS)
     fig, ax = plt.subplots(figsize=(4.5, 4.5))
     ax.plot(arrays["x_d"][:, 1], arrays["x_d"][:, 2], "k--", lw=1, label="desired")
     ax.plot(arrays["end_effector"][:, 1], arrays["end_effector"][:, 2], "C3", lw=1.2,

@@ -19,7 +19,7 @@ At a state (ζ, q̇), ζ̇ = S̄(ζ) q̇ (systems.models.nonholonomic_kinematics
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from systems.models.model_queries import ModelQueries
+from systems.models.model_queries import ModelQueries, PlatformQueries
 from systems.models.nonholonomic_kinematics import (fill_reduced_velocity_matrix, reduce_dynamics,
                                                     reduced_velocity_matrix_rate_times,
                                                     reduced_velocity_product_into)
@@ -32,7 +32,7 @@ from systems.plants.mobile_manipulator import (PHI, PLATFORM_BODY, MakeMobileMan
 DIFFERENCE_STEP = 1e-6
 
 
-class MobileArmModel(ModelQueries):
+class MobileArmModel(PlatformQueries, ModelQueries):
     """The platform-and-arm plant with contexts of its own, evaluated at a
     state (MobileManipulatorModel's interface and sizes as attributes:
     num_positions = num_velocities = nζ, num_reduced n = nζ − 3, task_dim 3,
@@ -168,20 +168,6 @@ class MobileArmModel(ModelQueries):
         J = self.plant.CalcJacobianCenterOfMassTranslationalVelocity(
             self._context, JacobianWrtVariable.kV, self._P, self._P)
         return np.ascontiguousarray(J[:, 3:])
-
-    def centre_of_mass_in_platform(self, zeta):
-        self.set_state(zeta)
-        return self.calc_centre_of_mass_in_platform()
-
-    def centre_of_mass_jacobian_in_platform(self, zeta):
-        self.set_state(zeta)
-        return self.calc_centre_of_mass_jacobian_in_platform()
-
-    def centre_of_mass_and_jacobian_in_platform(self, zeta):
-        """(p_PoCm (3), ∂p_PoCm/∂q (3×n)) with one setting of the state."""
-        self.set_state(zeta)
-        return (self.calc_centre_of_mass_in_platform(),
-                self.calc_centre_of_mass_jacobian_in_platform())
 
     # -- at any ζ (the query context) ---------------------------------------------------
 

@@ -22,7 +22,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from systems.plants.mobile_manipulator import (END_EFFECTOR_FRAME, NUM_POSITIONS, NUM_REDUCED, PHI,
                                                PLATFORM_BODY, REFERENCE_ROBOT,
                                                MakeMobileManipulatorPlant, RobotDataError)
-from systems.models.model_queries import ModelQueries
+from systems.models.model_queries import ModelQueries, PlatformQueries
 from systems.models.nonholonomic_kinematics import (fill_reduced_velocity_matrix, reduce_dynamics,
                                                     reduced_velocity_matrix,
                                                     reduced_velocity_matrix_rate_times,
@@ -162,7 +162,7 @@ def model_reduced_dynamics(links, constants, work, M_bar, V_bar_qdot, G_bar):
                     V_bar_qdot, G_bar)
 
 
-class MobileManipulatorModel(ModelQueries):
+class MobileManipulatorModel(PlatformQueries, ModelQueries):
     """The robot's plant, its compiled tree and a context of its own, evaluated
     at a state.
 
@@ -317,19 +317,3 @@ class MobileManipulatorModel(ModelQueries):
     def zeta_dot(self, zeta, qdot):
         """ζ̇ = S̄(ζ) q̇ (8)."""
         return self.reduced_velocity_matrix(zeta) @ qdot
-
-    def centre_of_mass_in_platform(self, zeta):
-        """The whole robot's centre of mass p_PoCm in P (3), m."""
-        self.set_state(zeta)
-        return self.calc_centre_of_mass_in_platform()
-
-    def centre_of_mass_jacobian_in_platform(self, zeta):
-        """∂p_PoCm/∂q (3×5), expressed in P."""
-        self.set_state(zeta)
-        return self.calc_centre_of_mass_jacobian_in_platform()
-
-    def centre_of_mass_and_jacobian_in_platform(self, zeta):
-        """(p_PoCm (3), ∂p_PoCm/∂q (3×5)) with one setting of the state."""
-        self.set_state(zeta)
-        return (self.calc_centre_of_mass_in_platform(),
-                self.calc_centre_of_mass_jacobian_in_platform())

@@ -74,10 +74,29 @@ class ModelQueries:
 
 
 class FixedBaseDynamics:
-    """Mixin: the reduced dynamics of a fixed-base arm (q̇ = v, S̄ = I) from
-    its plant at the state set: a model with plant, context, num_reduced,
-    _qdot, _damping (D, the joint friction diagonal), _S_bar (I), _zero
-    (Ṡ̄ q̇ = 0) and _V_bar_w (n) buffers, and calc_mass_matrix."""
+    """Mixin: the state and the reduced dynamics of a fixed-base arm (q̇ = v,
+    S̄ = I) from its plant: a model with plant, context, num_positions,
+    num_reduced, _q, _qdot, _damping (D, the joint friction diagonal), _S_bar
+    (I), _zero (Ṡ̄ q̇ = 0) and _V_bar_w (n) buffers, calc_mass_matrix, and
+    _forget_task(), which drops the task kinematics it keeps for the state."""
+
+    def set_state(self, q, qdot=None):
+        """Sets q (n) and q̇ (n, or 0) in the private context."""
+        self._q[:] = q
+        self._qdot[:] = 0.0 if qdot is None else qdot
+        self.plant.SetPositions(self.context, self._q)
+        self.plant.SetVelocities(self.context, self._qdot)
+        self._forget_task()
+        self._M = None
+
+    def set_plant_state(self, state):
+        """Sets q and q̇ from the plant state [q; q̇] (2n), with one plant call."""
+        n = self.num_positions
+        self._q[:] = state[:n]
+        self._qdot[:] = state[n:]
+        self.plant.SetPositionsAndVelocities(self.context, state)
+        self._forget_task()
+        self._M = None
 
     def calc_reduced_dynamics(self):
         """(M̄ = M, V̄ q̇ = C q̇ + D q̇, Ḡ = −τ_g): M̄ q̈ + V̄ q̇ + Ḡ = τ."""
@@ -105,3 +124,25 @@ class FixedBaseDynamics:
     def reduced_velocity_matrix(self, q):
         """S̄ = I (n×n), a new array."""
         return np.eye(self.num_reduced)
+
+
+class PlatformQueries:
+    """Mixin: the centre-of-mass queries of a robot on the platform at a
+    given ζ, from a model's set_state(ζ) and its calc_centre_of_mass_* at
+    the state set (MobileManipulatorModel, MobileArmModel)."""
+
+    def centre_of_mass_in_platform(self, zeta):
+        """The whole robot's centre of mass p_PoCm in P (3), m."""
+        self.set_state(zeta)
+        return self.calc_centre_of_mass_in_platform()
+
+    def centre_of_mass_jacobian_in_platform(self, zeta):
+        """∂p_PoCm/∂q (3×n), expressed in P."""
+        self.set_state(zeta)
+        return self.calc_centre_of_mass_jacobian_in_platform()
+
+    def centre_of_mass_and_jacobian_in_platform(self, zeta):
+        """(p_PoCm (3), ∂p_PoCm/∂q (3×n)) with one setting of the state."""
+        self.set_state(zeta)
+        return (self.calc_centre_of_mass_in_platform(),
+                self.calc_centre_of_mass_jacobian_in_platform())

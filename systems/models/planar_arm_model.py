@@ -111,23 +111,8 @@ class PlanarArmModel(FixedBaseDynamics, ModelQueries):
 
     # -- state --------------------------------------------------------------------------
 
-    def set_state(self, q, qdot=None):
-        """Sets q (n) and q̇ (n, or 0) in the private context."""
-        self._q[:] = q
-        self._qdot[:] = 0.0 if qdot is None else qdot
-        self.plant.SetPositions(self.context, self._q)
-        self.plant.SetVelocities(self.context, self._qdot)
+    def _forget_task(self):
         self._kinematics_set = False
-        self._M = None
-
-    def set_plant_state(self, state):
-        """Sets q and q̇ from the plant state [q; q̇] (2n), with one plant call."""
-        n = self.num_positions
-        self._q[:] = state[:n]
-        self._qdot[:] = state[n:]
-        self.plant.SetPositionsAndVelocities(self.context, state)
-        self._kinematics_set = False
-        self._M = None
 
     def _tip(self):
         if not self._kinematics_set:
